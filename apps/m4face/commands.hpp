@@ -1,0 +1,14 @@
+// Each subcommand registers its options on the parser and returns the code main() exits with.
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace m4f::app {
+
+using Runner = std::function<int()>;
+
+Runner add_info_command(CLI::App& app);
+
+}  // namespace m4f::app

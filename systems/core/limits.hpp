@@ -1,0 +1,33 @@
+// One Limits struct bounds every parser, so hostile input cannot exhaust memory or the stack.
+#pragma once
+
+#include <cstdint>
+
+namespace m4f::systems {
+
+enum class Strictness : std::uint8_t {
+  Permissive,  // accept known deviations of other tools
+  Normal,      // skip what can be skipped, warn once, keep going
+  Strict,      // conformance: report every deviation
+};
+
+struct Limits {
+  std::uint32_t max_box_depth = 32;
+  std::uint32_t max_descriptor_depth = 16;
+  std::uint64_t max_header_bytes = 256ull << 20;   // moov and other boxes read whole
+  std::uint32_t max_tracks = 4096;
+  std::uint64_t max_samples_per_track = 50'000'000;
+  std::uint64_t max_access_unit_bytes = 64ull << 20;
+  std::uint32_t max_od_commands_per_au = 65536;
+  std::uint32_t max_descriptors_per_command = 65536;
+  // Used by later layers (BIFS, face, compositor); defined here so one struct travels everywhere.
+  std::uint32_t max_node_depth = 256;
+  std::uint64_t max_node_count = 10'000'000;
+  std::uint32_t max_proto_nesting = 64;
+  std::uint64_t max_field_array_length = 50'000'000;
+  std::uint64_t max_mesh_vertices = 10'000'000;
+  std::uint32_t max_texture_side = 8192;
+  std::uint64_t max_frames = 100'000'000;
+};
+
+}  // namespace m4f::systems

@@ -1,0 +1,203 @@
+#include "systems/demux/demuxer.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+namespace m4f::systems::demux {
+
+od::EsDescriptor rebuild_es_descriptor(const mp4::Track& track) {
+  od::EsDescriptor esd;
+  if (const auto* entry = track.first_entry(); entry != nullptr && entry->esd) esd = *entry->esd;
+  esd.es_id = std::uint16_t(track.track_id);
+  if (const auto* dpnd = track.reference(fourcc("dpnd")); dpnd != nullptr && !dpnd->track_ids.empty()) {
+    esd.depends_on_es_id = std::uint16_t(dpnd->track_ids.front());
+  }
+  if (const auto* sync = track.reference(fourcc("sync")); sync != nullptr && !sync->track_ids.empty()) {
+    esd.ocr_es_id = std::uint16_t(sync->track_ids.front());
+  }
+  if (esd.sl_config.predefined == 2) {
+    od::SlConfig sl = od::SlConfig::from_predefined(0);
+    sl.use_access_unit_start = true;
+    sl.use_access_unit_end = true;
+    sl.use_timestamps = true;
+    sl.timestamp_resolution = track.timescale;
+    sl.timestamp_length = 32;
+    sl.use_random_access_point = track.samples.sync_samples.has_value();
+    esd.sl_config = sl;
+  }
+  return esd;
+}
+
+Result<Demuxer> Demuxer::open_file(const std::string& path, Limits limits, Strictness strictness) {
+  M4F_TRY_ASSIGN(auto reader, mp4::Mp4Reader::open_file(path, limits, strictness));
+  return open(std::move(reader));
+}
+
+Result<Demuxer> Demuxer::open(mp4::Mp4Reader reader) {
+  Demuxer demuxer(std::move(reader));
+  const mp4::Movie& movie = demuxer.reader_.movie();
+  std::vector<std::uint32_t> root;
+  if (movie.iod) root = movie.iod->es_id_incs;
+  for (std::size_t i = 0; i < movie.tracks.size(); ++i) {
+    const mp4::Track& track = movie.tracks[i];
+    StreamInfo stream;
+    stream.es_id = track.track_id;
+    stream.track_index = i;
+    stream.esd = rebuild_es_descriptor(track);
+    stream.in_root_od = std::find(root.begin(), root.end(), track.track_id) != root.end();
+    demuxer.streams_.push_back(std::move(stream));
+    Lane lane;
+    lane.cursor = mp4::SampleCursor(track);
+    // Edit list: an initial empty edit delays the track; the first media edit starts it at its
+    // media_time. Other edits (rate changes, repeats) are not applied to AU times.
+    std::int64_t empty = 0;
+    for (const auto& edit : track.edits) {
+      if (edit.media_time == -1) {
+        if (movie.header.timescale != 0) {
+          empty += std::int64_t(edit.segment_duration * track.timescale / movie.header.timescale);
+        }
+        continue;
+      }
+      lane.presentation_shift = empty - edit.media_time;
+      break;
+    }
+    demuxer.lanes_.push_back(std::move(lane));
+  }
+  return demuxer;
+}
+
+const StreamInfo* Demuxer::stream_by_es_id(std::uint32_t es_id) const {
+  for (const auto& stream : streams_) if (stream.es_id == es_id) return &stream;
+  return nullptr;
+}
+
+const StreamInfo* Demuxer::stream_by_track_id(std::uint32_t track_id) const {
+  for (const auto& stream : streams_) {
+    if (movie().tracks[stream.track_index].track_id == track_id) return &stream;
+  }
+  return nullptr;
+}
+
+std::optional<od::ObjectDescriptor> Demuxer::initial_object_descriptor() const {
+  if (!movie().iod) return std::nullopt;
+  od::ObjectDescriptor iod = *movie().iod;
+  if (iod.tag == od::kMp4IodTag) iod.tag = od::kInitialObjectDescriptorTag;
+  for (auto track_id : iod.es_id_incs) {
+    if (const auto* stream = stream_by_track_id(track_id)) iod.es_descriptors.push_back(stream->esd);
+  }
+  iod.es_id_incs.clear();
+  return iod;
+}
+
+void Demuxer::select(std::vector<std::uint32_t> es_ids) {
+  for (std::size_t i = 0; i < lanes_.size(); ++i) {
+    lanes_[i].selected = es_ids.empty() || std::find(es_ids.begin(), es_ids.end(), streams_[i].es_id) != es_ids.end();
+  }
+}
+
+Result<bool> Demuxer::next(AccessUnit& unit) {
+  std::optional<std::size_t> best;
+  std::int64_t best_dts = 0;
+  std::uint32_t best_scale = 1;
+  for (std::size_t i = 0; i < lanes_.size(); ++i) {
+    Lane& lane = lanes_[i];
+    if (!lane.selected || lane.cursor.done()) continue;
+    const std::uint32_t scale = movie().tracks[i].timescale;
+    const std::int64_t dts = lane.cursor.peek().dts + lane.presentation_shift;
+    // dts / scale < best_dts / best_scale, exactly.
+    if (!best || __int128(dts) * best_scale < __int128(best_dts) * scale) {
+      best = i;
+      best_dts = dts;
+      best_scale = scale;
+    }
+  }
+  if (!best) return false;
+  Lane& lane = lanes_[*best];
+  const mp4::Track& track = movie().tracks[*best];
+  const mp4::SampleInfo sample = lane.cursor.next();
+  M4F_TRY(reader_.read_sample(track, sample, unit.bytes));
+  unit.es_id = streams_[*best].es_id;
+  unit.track_id = track.track_id;
+  unit.index = sample.index;
+  unit.dts = sample.dts + lane.presentation_shift;
+  unit.cts = sample.cts + lane.presentation_shift;
+  unit.timescale = track.timescale;
+  unit.random_access_point = sample.sync;
+  return true;
+}
+
+void Demuxer::seek(double seconds) {
+  for (std::size_t i = 0; i < lanes_.size(); ++i) {
+    Lane& lane = lanes_[i];
+    const mp4::Track& track = movie().tracks[i];
+    const auto target = std::int64_t(seconds * track.timescale) - lane.presentation_shift;
+    // Binary search on DTS over sample indices; the cursor's seek is cheap enough for that.
+    std::uint32_t low = 0, high = track.samples.sample_count;
+    while (low < high) {
+      const std::uint32_t mid = low + (high - low) / 2;
+      lane.cursor.seek(mid);
+      if (lane.cursor.peek().dts <= target) low = mid + 1;
+      else high = mid;
+    }
+    std::uint32_t index = low == 0 ? 0 : low - 1;
+    if (const auto& sync = track.samples.sync_samples) {
+      const auto it = std::upper_bound(sync->begin(), sync->end(), index + 1);
+      index = it == sync->begin() ? 0 : *(it - 1) - 1;
+    }
+    lane.cursor.seek(index);
+  }
+}
+
+Result<od::EsDescriptor> Demuxer::es_for_ref(const StreamInfo& od_stream, std::uint16_t ref) const {
+  const mp4::Track& od_track = movie().tracks[od_stream.track_index];
+  const auto track_id = mp4::resolve_es_id_ref(od_track, ref);
+  const StreamInfo* target = track_id ? stream_by_track_id(*track_id) : nullptr;
+  if (target == nullptr) {
+    Error error = make_error(Errc::Invalid,
+                             track_id ? fmt::format("ES_ID_Ref {} names track {}, which the file does not have", ref, *track_id)
+                                      : fmt::format("ES_ID_Ref {} is outside the track's mpod list", ref),
+                             Error::kNoOffset, fmt::format("track {} (OD stream)", od_track.track_id));
+    error.file = reader_.source().name();
+    return error;
+  }
+  return target->esd;
+}
+
+Result<std::vector<od::Command>> Demuxer::resolve_od_commands(const StreamInfo& od_stream,
+                                                             std::vector<od::Command> commands) const {
+  const mp4::Track& od_track = movie().tracks[od_stream.track_index];
+  for (auto& command : commands) {
+    if (auto* update = std::get_if<od::ObjectDescriptorUpdate>(&command)) {
+      for (auto& descriptor : update->descriptors) {
+        for (auto ref : descriptor.es_id_refs) {
+          M4F_TRY_ASSIGN(auto esd, es_for_ref(od_stream, ref));
+          descriptor.es_descriptors.push_back(std::move(esd));
+        }
+        descriptor.es_id_refs.clear();
+        if (descriptor.tag == od::kMp4OdTag) descriptor.tag = od::kObjectDescriptorTag;
+      }
+    } else if (auto* es_update = std::get_if<od::EsDescriptorUpdate>(&command)) {
+      for (auto ref : es_update->es_id_refs) {
+        M4F_TRY_ASSIGN(auto esd, es_for_ref(od_stream, ref));
+        es_update->descriptors.push_back(std::move(esd));
+      }
+      es_update->es_id_refs.clear();
+    } else if (auto* remove = std::get_if<od::EsDescriptorRemove>(&command); remove != nullptr && remove->by_reference) {
+      for (auto& id : remove->es_ids) {
+        const auto track_id = mp4::resolve_es_id_ref(od_track, id);
+        if (!track_id) {
+          Error error = make_error(Errc::Invalid, fmt::format("ES_DescriptorRemoveRef index {} is outside the mpod list", id),
+                                   Error::kNoOffset, fmt::format("track {} (OD stream)", od_track.track_id));
+          error.file = reader_.source().name();
+          return error;
+        }
+        id = std::uint16_t(*track_id);
+      }
+      remove->by_reference = false;
+    }
+  }
+  return commands;
+}
+
+}  // namespace m4f::systems::demux

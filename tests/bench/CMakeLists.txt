@@ -1,0 +1,3 @@
+add_executable(systems_bench demux_bench.cpp)
+target_link_libraries(systems_bench PRIVATE m4face::m4face benchmark::benchmark)
+m4face_warnings(systems_bench)

@@ -1,0 +1,30 @@
+// A program outside the m4face tree: writes an MP4 with the installed library and reads it back.
+#include <cstdio>
+
+#include "systems/demux/demuxer.hpp"
+#include "systems/mp4/mp4_writer.hpp"
+
+int main(int argc, char** argv) {
+  namespace sys = m4f::systems;
+  if (argc != 2) return 2;
+  auto writer = sys::mp4::Mp4Writer::create(argv[1]);
+  if (!writer) return 1;
+  sys::mp4::TrackConfig config;
+  config.track_id = 1;
+  config.in_root_od = true;
+  config.esd.decoder_config.stream_type = 3;
+  config.esd.decoder_config.object_type_indication = 1;
+  const auto track = writer->add_track(config);
+  const std::uint8_t sample[] = {1, 2, 3};
+  if (!writer->write_sample(track, sample, 1000, true) || !writer->finish()) return 1;
+  auto demuxer = sys::demux::Demuxer::open_file(argv[1]);
+  if (!demuxer) {
+    std::fprintf(stderr, "%s\n", demuxer.error().describe().c_str());
+    return 1;
+  }
+  sys::demux::AccessUnit unit;
+  auto more = demuxer->next(unit);
+  if (!more || !*more || unit.bytes.size() != 3 || unit.es_id != 1) return 1;
+  std::printf("consumer: read ES %u, %zu bytes\n", unit.es_id, unit.bytes.size());
+  return 0;
+}

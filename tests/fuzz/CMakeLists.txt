@@ -1,0 +1,7 @@
+# One libFuzzer target per parser entry point (built by the `fuzz` preset, run by .ci/run).
+foreach(target mp4 od sl)
+  add_executable(fuzz_${target} fuzz_${target}.cpp)
+  target_link_libraries(fuzz_${target} PRIVATE m4face::m4face)
+  target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  m4face_warnings(fuzz_${target})
+endforeach()

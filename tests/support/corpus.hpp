@@ -1,0 +1,22 @@
+// Locating the external corpus: M4FACE_CORPUS unset means skip (with a visible line); set but
+// missing means fail.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace m4f::test {
+
+// The corpus root, or nullopt when M4FACE_CORPUS is unset. Fails the calling test (through
+// ADD_FAILURE) when it is set and the folder does not exist.
+std::optional<std::filesystem::path> corpus_root();
+
+// For use at the top of a test: skips with a message when the corpus is not configured.
+#define M4F_REQUIRE_CORPUS(var)                                                          \
+  const auto var##_opt = ::m4f::test::corpus_root();                                     \
+  if (!var##_opt) GTEST_SKIP() << "M4FACE_CORPUS is not set: corpus test skipped";       \
+  const std::filesystem::path& var = *var##_opt;                                         \
+  ASSERT_TRUE(std::filesystem::is_directory(var)) << "M4FACE_CORPUS=" << var << " is missing"
+
+}  // namespace m4f::test
