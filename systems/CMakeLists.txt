@@ -4,7 +4,7 @@ add_library(m4face_systems STATIC
   od/bifs_config.cpp od/commands.cpp od/decoder_specific_info.cpp od/descriptors.cpp
   sl/sl_packet.cpp
   mp4/mp4_reader.cpp mp4/mp4_writer.cpp
-  demux/demuxer.cpp demux/report.cpp)
+  demux/demuxer.cpp demux/od_table.cpp demux/report.cpp)
 add_library(m4face::systems ALIAS m4face_systems)
 set_target_properties(m4face_systems PROPERTIES EXPORT_NAME systems OUTPUT_NAME m4face_systems
                       POSITION_INDEPENDENT_CODE ON)

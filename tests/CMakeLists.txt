@@ -14,6 +14,7 @@ if(M4FACE_BUILD_TESTS)
   endfunction()
 
   add_subdirectory(unit)
+  add_subdirectory(integration)
   add_subdirectory(consumer)
 endif()
 if(M4FACE_BUILD_BENCHMARKS)

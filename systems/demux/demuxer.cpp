@@ -4,11 +4,77 @@
 
 #include <fmt/format.h>
 
+#include "systems/core/bit_writer.hpp"
+
 namespace m4f::systems::demux {
 
-od::EsDescriptor rebuild_es_descriptor(const mp4::Track& track) {
+namespace {
+
+// 3GPP timed text carried as MPEG-4 streaming text (14496-17): the TextConfig GPAC builds from a
+// tx3g track, sample descriptions out of band, numbered 129 + their 1-based stsd index (GPAC).
+std::vector<std::uint8_t> text_config(const mp4::Movie& movie, const mp4::Track& track) {
+  constexpr unsigned kSampleIndexOffset = 129;
+  bool has_video = false;
+  for (const auto& other : movie.tracks) has_video |= other.handler_type == fourcc("vide");
+  BitWriter out;
+  out.write(0x10, 8);  // Base3GPPFormat
+  out.write(0x10, 8);  // MPEGExtendedFormat
+  out.write(0x10, 8);  // profileLevel
+  out.write(track.timescale, 24);
+  out.write(0, 1);     // no alternative formats
+  out.write(2, 2);     // sample descriptions out of band only
+  out.write(1, 1);     // sample descriptions follow
+  out.write_bit(has_video);
+  out.write(0, 3);
+  out.write(std::uint16_t(track.layer), 8);
+  out.write(track.width >> 16, 16);
+  out.write(track.height >> 16, 16);
+  out.write(track.sample_entries.size(), 8);
+  for (std::size_t i = 0; i < track.sample_entries.size(); ++i) {
+    out.write(kSampleIndexOffset + i + 1, 8);
+    out.write_bytes(track.sample_entries[i].entry_box);
+  }
+  if (has_video) {
+    out.write(0, 32);
+    out.write(std::uint16_t(track.translation_x), 16);
+    out.write(std::uint16_t(track.translation_y), 16);
+  }
+  return out.take();
+}
+
+// Tracks whose sample entry has no esds get the descriptor a terminal would build from the
+// entry's own configuration box, as GPAC does (avc1/hvc1, tx3g).
+void describe_entry_without_esds(const mp4::Movie& movie, const mp4::Track& track, const mp4::SampleEntry& entry,
+                                 od::EsDescriptor& esd) {
+  od::DecoderConfig& config = esd.decoder_config;
+  if (entry.codec_configuration_type == fourcc("avcC")) {
+    config.stream_type = 0x04;
+    config.object_type_indication = 0x21;
+    config.decoder_specific_info = entry.codec_configuration;
+  } else if (entry.codec_configuration_type == fourcc("hvcC")) {
+    config.stream_type = 0x04;
+    config.object_type_indication = 0x23;
+    config.decoder_specific_info = entry.codec_configuration;
+  } else if (entry.format == fourcc("tx3g") || entry.format == fourcc("text")) {
+    config.stream_type = 0x0D;
+    config.object_type_indication = 0x08;
+    config.decoder_specific_info = text_config(movie, track);
+  }
+  if (entry.bit_rate) {
+    config.buffer_size_db = entry.bit_rate->buffer_size_db;
+    config.max_bitrate = entry.bit_rate->max_bitrate;
+    config.avg_bitrate = entry.bit_rate->avg_bitrate;
+  }
+}
+
+}  // namespace
+
+od::EsDescriptor rebuild_es_descriptor(const mp4::Movie& movie, const mp4::Track& track) {
   od::EsDescriptor esd;
-  if (const auto* entry = track.first_entry(); entry != nullptr && entry->esd) esd = *entry->esd;
+  if (const auto* entry = track.first_entry()) {
+    if (entry->esd) esd = *entry->esd;
+    else describe_entry_without_esds(movie, track, *entry, esd);
+  }
   esd.es_id = std::uint16_t(track.track_id);
   if (const auto* dpnd = track.reference(fourcc("dpnd")); dpnd != nullptr && !dpnd->track_ids.empty()) {
     esd.depends_on_es_id = std::uint16_t(dpnd->track_ids.front());
@@ -23,7 +89,9 @@ od::EsDescriptor rebuild_es_descriptor(const mp4::Track& track) {
     sl.use_timestamps = true;
     sl.timestamp_resolution = track.timescale;
     sl.timestamp_length = 32;
-    sl.use_random_access_point = track.samples.sync_samples.has_value();
+    const auto& sync_samples = track.samples.sync_samples;
+    sl.use_random_access_point = sync_samples && !sync_samples->empty();
+    sl.has_random_access_units_only = !sync_samples;
     esd.sl_config = sl;
   }
   return esd;
@@ -44,7 +112,7 @@ Result<Demuxer> Demuxer::open(mp4::Mp4Reader reader) {
     StreamInfo stream;
     stream.es_id = track.track_id;
     stream.track_index = i;
-    stream.esd = rebuild_es_descriptor(track);
+    stream.esd = rebuild_es_descriptor(movie, track);
     stream.in_root_od = std::find(root.begin(), root.end(), track.track_id) != root.end();
     demuxer.streams_.push_back(std::move(stream));
     Lane lane;

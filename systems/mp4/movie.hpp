@@ -56,6 +56,9 @@ struct SampleEntry {
   std::uint32_t sample_rate = 0;                                // audio, integer part of 16.16
   std::optional<std::vector<std::uint8_t>> codec_configuration;  // avcC payload and the like
   std::uint32_t codec_configuration_type = 0;
+  struct BitRate { std::uint32_t buffer_size_db = 0, max_bitrate = 0, avg_bitrate = 0; };
+  std::optional<BitRate> bit_rate;  // btrt (14496-12 §8.5.2.2)
+  std::vector<std::uint8_t> entry_box;  // the whole entry, header included, for entries without esds
 };
 
 struct SampleTable {
@@ -81,6 +84,7 @@ struct Track {
   std::uint64_t duration = 0;  // movie timescale
   std::uint32_t width = 0, height = 0;  // 16.16 fixed point
   std::int16_t layer = 0;
+  std::int32_t translation_x = 0, translation_y = 0;  // tkhd matrix, integer part
   std::int16_t alternate_group = 0;
   std::uint32_t handler_type = 0;
   std::string handler_name;

@@ -12,6 +12,7 @@ namespace m4f::systems::mp4 {
 namespace {
 
 constexpr std::uint64_t kBoxHeaderBits = 64;
+constexpr std::uint64_t kMaxKeptEntryBytes = 65536;
 
 // A box header inside a buffer, with its payload as a sub-span (ISO/IEC 14496-12 §4.2).
 struct Box {
@@ -229,7 +230,10 @@ class MoovParser {
     in.skip(64);
     track.layer = std::int16_t(in.read(16));
     track.alternate_group = std::int16_t(in.read(16));
-    in.skip(16 + 16 + 288);
+    in.skip(16 + 16 + 6 * 32);
+    track.translation_x = std::int32_t(std::uint32_t(in.read(32))) >> 16;
+    track.translation_y = std::int32_t(std::uint32_t(in.read(32))) >> 16;
+    in.skip(32);
     track.width = std::uint32_t(in.read(32));
     track.height = std::uint32_t(in.read(32));
     M4F_TRY(fields_ok(in, "tkhd"));
@@ -421,9 +425,21 @@ class MoovParser {
         if (child.info.type == fourcc("avcC") || child.info.type == fourcc("hvcC") || child.info.type == fourcc("av1C")) {
           entry.codec_configuration_type = child.info.type;
           entry.codec_configuration.emplace(child.payload.begin(), child.payload.end());
+        } else if (child.info.type == fourcc("btrt")) {
+          BitReader rate(child.payload, child.payload_bit_offset);
+          SampleEntry::BitRate bit_rate;
+          bit_rate.buffer_size_db = std::uint32_t(rate.read(32));
+          bit_rate.max_bitrate = std::uint32_t(rate.read(32));
+          bit_rate.avg_bitrate = std::uint32_t(rate.read(32));
+          M4F_TRY(fields_ok(rate, "btrt"));
+          entry.bit_rate = bit_rate;
         }
         return {};
       }, fields));
+    }
+    if (!entry.esd && box.info.size <= kMaxKeptEntryBytes) {
+      const auto start = box.payload.data() - box.info.header_size;
+      entry.entry_box.assign(start, start + box.info.size);
     }
     if ((entry.format == fourcc("mp4s") || entry.format == fourcc("mp4v") || entry.format == fourcc("mp4a")) && !entry.esd) {
       const std::string message = fmt::format("'{}' sample entry without esds", box_name(entry.format));

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 
@@ -21,7 +22,10 @@ constexpr unsigned kSeconds = 3600;
 
 const std::string& hour_long_file() {
   static const std::string path = [] {
-    const std::string file = (std::filesystem::temp_directory_path() / ("m4face-bench-" + std::to_string(::getpid()) + ".mp4")).string();
+    const char* wanted = std::getenv("M4FACE_BENCH_FILE");  // keep the file for whole-command timings
+    const std::string file = wanted != nullptr ? std::string(wanted)
+                                               : (std::filesystem::temp_directory_path() /
+                                                  ("m4face-bench-" + std::to_string(::getpid()) + ".mp4")).string();
     auto writer = sys::mp4::Mp4Writer::create(file);
     if (!writer) std::abort();
     sys::mp4::TrackConfig visual;
@@ -123,6 +127,6 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
-  std::filesystem::remove(hour_long_file());
+  if (std::getenv("M4FACE_BENCH_FILE") == nullptr) std::filesystem::remove(hour_long_file());
   return 0;
 }

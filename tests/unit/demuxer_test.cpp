@@ -7,6 +7,7 @@
 
 #include "apps/sample/sample_file.hpp"
 #include "systems/demux/demuxer.hpp"
+#include "systems/demux/od_table.hpp"
 #include "systems/demux/report.hpp"
 
 namespace m4f::systems::demux {
@@ -123,6 +124,33 @@ TEST_F(DemuxerTest, UnresolvableReferenceIsAnError) {
   ASSERT_FALSE(resolved);
   EXPECT_EQ(resolved.error().code, Errc::Invalid);
   EXPECT_NE(resolved.error().message.find("ES_ID_Ref 9"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace m4f::systems::demux
+
+namespace m4f::systems::demux {
+namespace {
+
+TEST(OdTable, AppliesUpdatesAndRemovals) {
+  od::EsDescriptor face;
+  face.es_id = 30;
+  od::EsDescriptor voice;
+  voice.es_id = 31;
+  od::ObjectDescriptor descriptor;
+  descriptor.od_id = 10;
+  descriptor.es_descriptors = {face};
+  OdTable table;
+  const std::vector<od::Command> first = {od::ObjectDescriptorUpdate{{descriptor}}, od::EsDescriptorUpdate{10, {voice}, {}}};
+  table.apply(first);
+  EXPECT_EQ(table.stream_ids(10), (std::vector<std::uint16_t>{30, 31}));
+  const std::vector<od::Command> second = {od::EsDescriptorRemove{10, {30}, false}};
+  table.apply(second);
+  EXPECT_EQ(table.stream_ids(10), (std::vector<std::uint16_t>{31}));
+  const std::vector<od::Command> third = {od::ObjectDescriptorRemove{{10}}};
+  table.apply(third);
+  EXPECT_EQ(table.find(10), nullptr);
+  EXPECT_TRUE(table.stream_ids(10).empty());
 }
 
 }  // namespace

@@ -1,0 +1,1 @@
+m4face_add_test(corpus_systems_tests corpus_systems_test.cpp gpac_reports.cpp gpac_reports_test.cpp)
