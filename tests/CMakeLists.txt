@@ -15,6 +15,7 @@ if(M4FACE_BUILD_TESTS)
 
   add_subdirectory(unit)
   add_subdirectory(integration)
+  add_subdirectory(corrupt)
   add_subdirectory(consumer)
 endif()
 if(M4FACE_BUILD_BENCHMARKS)

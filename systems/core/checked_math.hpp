@@ -6,6 +6,10 @@
 
 namespace m4f::systems {
 
+// 128-bit integers for exact products of 64-bit times and timescales (a GCC/Clang extension).
+__extension__ using Int128 = __int128;
+__extension__ using UInt128 = unsigned __int128;
+
 inline std::optional<std::uint64_t> checked_add(std::uint64_t a, std::uint64_t b) {
   std::uint64_t sum = 0;
   if (__builtin_add_overflow(a, b, &sum)) return std::nullopt;

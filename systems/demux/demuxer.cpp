@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "systems/core/bit_writer.hpp"
+#include "systems/core/checked_math.hpp"
 
 namespace m4f::systems::demux {
 
@@ -118,18 +119,26 @@ Result<Demuxer> Demuxer::open(mp4::Mp4Reader reader) {
     Lane lane;
     lane.cursor = mp4::SampleCursor(track);
     // Edit list: an initial empty edit delays the track; the first media edit starts it at its
-    // media_time. Other edits (rate changes, repeats) are not applied to AU times.
-    std::int64_t empty = 0;
+    // media_time. Other edits (rate changes, repeats) are not applied to AU times. The reader
+    // bounds every term by 2^62 ticks; the sum is checked here.
+    Int128 empty = 0;
+    Int128 shift = 0;
     for (const auto& edit : track.edits) {
       if (edit.media_time == -1) {
-        if (movie.header.timescale != 0) {
-          empty += std::int64_t(edit.segment_duration * track.timescale / movie.header.timescale);
-        }
+        if (movie.header.timescale != 0) empty += Int128(edit.segment_duration) * track.timescale / movie.header.timescale;
         continue;
       }
-      lane.presentation_shift = empty - edit.media_time;
+      shift = empty - edit.media_time;
       break;
     }
+    constexpr Int128 kMaxShift = Int128{1} << 62;
+    if (shift > kMaxShift || shift < -kMaxShift) {
+      Error error = make_error(Errc::Invalid, "the edit list shifts the track by more than 2^62 ticks", Error::kNoOffset,
+                               fmt::format("moov/trak[{}]/edts/elst", i + 1));
+      error.file = demuxer.reader_.source().name();
+      return error;
+    }
+    lane.presentation_shift = std::int64_t(shift);
     demuxer.lanes_.push_back(std::move(lane));
   }
   return demuxer;
@@ -174,7 +183,7 @@ Result<bool> Demuxer::next(AccessUnit& unit) {
     const std::uint32_t scale = movie().tracks[i].timescale;
     const std::int64_t dts = lane.cursor.peek().dts + lane.presentation_shift;
     // dts / scale < best_dts / best_scale, exactly.
-    if (!best || __int128(dts) * best_scale < __int128(best_dts) * scale) {
+    if (!best || Int128(dts) * best_scale < Int128(best_dts) * scale) {
       best = i;
       best_dts = dts;
       best_scale = scale;
@@ -217,7 +226,7 @@ void Demuxer::seek(double seconds) {
   }
 }
 
-Result<od::EsDescriptor> Demuxer::es_for_ref(const StreamInfo& od_stream, std::uint16_t ref) const {
+Result<od::EsDescriptor> Demuxer::es_for_ref(const StreamInfo& od_stream, std::uint16_t ref, std::uint64_t au_bit_offset) const {
   const mp4::Track& od_track = movie().tracks[od_stream.track_index];
   const auto track_id = mp4::resolve_es_id_ref(od_track, ref);
   const StreamInfo* target = track_id ? stream_by_track_id(*track_id) : nullptr;
@@ -225,21 +234,21 @@ Result<od::EsDescriptor> Demuxer::es_for_ref(const StreamInfo& od_stream, std::u
     Error error = make_error(Errc::Invalid,
                              track_id ? fmt::format("ES_ID_Ref {} names track {}, which the file does not have", ref, *track_id)
                                       : fmt::format("ES_ID_Ref {} is outside the track's mpod list", ref),
-                             Error::kNoOffset, fmt::format("track {} (OD stream)", od_track.track_id));
+                             au_bit_offset, fmt::format("track {} (OD stream)", od_track.track_id));
     error.file = reader_.source().name();
     return error;
   }
   return target->esd;
 }
 
-Result<std::vector<od::Command>> Demuxer::resolve_od_commands(const StreamInfo& od_stream,
-                                                             std::vector<od::Command> commands) const {
+Result<std::vector<od::Command>> Demuxer::resolve_od_commands(const StreamInfo& od_stream, std::vector<od::Command> commands,
+                                                             std::uint64_t au_bit_offset) const {
   const mp4::Track& od_track = movie().tracks[od_stream.track_index];
   for (auto& command : commands) {
     if (auto* update = std::get_if<od::ObjectDescriptorUpdate>(&command)) {
       for (auto& descriptor : update->descriptors) {
         for (auto ref : descriptor.es_id_refs) {
-          M4F_TRY_ASSIGN(auto esd, es_for_ref(od_stream, ref));
+          M4F_TRY_ASSIGN(auto esd, es_for_ref(od_stream, ref, au_bit_offset));
           descriptor.es_descriptors.push_back(std::move(esd));
         }
         descriptor.es_id_refs.clear();
@@ -247,7 +256,7 @@ Result<std::vector<od::Command>> Demuxer::resolve_od_commands(const StreamInfo& 
       }
     } else if (auto* es_update = std::get_if<od::EsDescriptorUpdate>(&command)) {
       for (auto ref : es_update->es_id_refs) {
-        M4F_TRY_ASSIGN(auto esd, es_for_ref(od_stream, ref));
+        M4F_TRY_ASSIGN(auto esd, es_for_ref(od_stream, ref, au_bit_offset));
         es_update->descriptors.push_back(std::move(esd));
       }
       es_update->es_id_refs.clear();
@@ -256,7 +265,7 @@ Result<std::vector<od::Command>> Demuxer::resolve_od_commands(const StreamInfo& 
         const auto track_id = mp4::resolve_es_id_ref(od_track, id);
         if (!track_id) {
           Error error = make_error(Errc::Invalid, fmt::format("ES_DescriptorRemoveRef index {} is outside the mpod list", id),
-                                   Error::kNoOffset, fmt::format("track {} (OD stream)", od_track.track_id));
+                                   au_bit_offset, fmt::format("track {} (OD stream)", od_track.track_id));
           error.file = reader_.source().name();
           return error;
         }

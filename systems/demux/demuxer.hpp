@@ -57,8 +57,10 @@ class Demuxer {
 
   // Turns the MP4 forms in OD commands read from `od_stream` (MP4_OD with ES_ID_Ref,
   // ES_DescriptorRemoveRef) into the forms of 14496-1 (ObjectDescriptor with ES_Descriptors,
-  // ES_DescriptorRemove), as a terminal sees them. Unresolvable references are errors.
-  Result<std::vector<od::Command>> resolve_od_commands(const StreamInfo& od_stream, std::vector<od::Command> commands) const;
+  // ES_DescriptorRemove), as a terminal sees them. Unresolvable references are errors, located
+  // at `au_bit_offset` (the AU's position in the file) when given.
+  Result<std::vector<od::Command>> resolve_od_commands(const StreamInfo& od_stream, std::vector<od::Command> commands,
+                                                       std::uint64_t au_bit_offset = Error::kNoOffset) const;
 
  private:
   explicit Demuxer(mp4::Mp4Reader reader) : reader_(std::move(reader)) {}
@@ -67,7 +69,7 @@ class Demuxer {
     std::int64_t presentation_shift = 0;
     bool selected = true;
   };
-  Result<od::EsDescriptor> es_for_ref(const StreamInfo& od_stream, std::uint16_t ref) const;
+  Result<od::EsDescriptor> es_for_ref(const StreamInfo& od_stream, std::uint16_t ref, std::uint64_t au_bit_offset) const;
 
   mp4::Mp4Reader reader_;
   std::vector<StreamInfo> streams_;

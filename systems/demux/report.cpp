@@ -51,9 +51,11 @@ Result<FileReport> build_report(const Demuxer& demuxer, ParseContext& context) {
     out.esd = stream.esd;
     const od::DecoderConfig& config = out.esd.decoder_config;
     if (out.has_esd && config.decoder_specific_info) {
-      ScopedPath path(context, fmt::format("trak[{}]", stream.track_index + 1));
+      ScopedPath path(context, fmt::format("moov/trak[{}]/mdia/minf/stbl/stsd/{}/esds/ES_Descriptor/DecoderConfigDescriptor",
+                                           stream.track_index + 1, fourcc_to_string(out.sample_entry)));
       auto decoded = od::decode_decoder_specific_info(config.stream_type, config.object_type_indication,
-                                                      *config.decoder_specific_info, context);
+                                                      *config.decoder_specific_info, context,
+                                                      config.decoder_specific_info_bit_offset);
       if (decoded) out.decoded_info = std::move(*decoded);
       else out.decoded_info_error = decoded.error().describe();
     }
@@ -82,7 +84,7 @@ Result<FileReport> build_report(const Demuxer& demuxer, ParseContext& context) {
         if (!commands) {
           unit.error = commands.error().describe();
         } else {
-          auto resolved = demuxer.resolve_od_commands(stream, std::move(*commands));
+          auto resolved = demuxer.resolve_od_commands(stream, std::move(*commands), sample.offset * 8);
           if (resolved) unit.commands = std::move(*resolved);
           else unit.error = resolved.error().describe();
         }

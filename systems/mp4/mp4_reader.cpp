@@ -13,6 +13,9 @@ namespace {
 
 constexpr std::uint64_t kBoxHeaderBits = 64;
 constexpr std::uint64_t kMaxKeptEntryBytes = 65536;
+constexpr std::size_t kMaxRecordedTopLevelBoxes = 4096;
+// Times and durations stay below 2^62 ticks, so that sums and edit shifts cannot overflow int64.
+constexpr std::int64_t kMaxTicks = std::int64_t{1} << 62;
 
 // A box header inside a buffer, with its payload as a sub-span (ISO/IEC 14496-12 §4.2).
 struct Box {
@@ -224,6 +227,7 @@ class MoovParser {
     const unsigned width = full.version == 1 ? 64 : 32;
     track.flags = full.flags;
     in.skip(2 * width);
+    const std::uint64_t track_id_offset = in.file_bit_offset();
     track.track_id = std::uint32_t(in.read(32));
     in.skip(32);
     track.duration = in.read(width);
@@ -237,7 +241,7 @@ class MoovParser {
     track.width = std::uint32_t(in.read(32));
     track.height = std::uint32_t(in.read(32));
     M4F_TRY(fields_ok(in, "tkhd"));
-    if (track.track_id == 0) return context_.error(Errc::Invalid, box.payload_bit_offset, "track_ID 0 is not allowed");
+    if (track.track_id == 0) return context_.error(Errc::Invalid, track_id_offset, "track_ID 0 is not allowed");
     return {};
   }
 
@@ -267,6 +271,14 @@ class MoovParser {
       edit.segment_duration = in.read(width);
       const std::uint64_t media_time = in.read(width);
       edit.media_time = width == 32 ? std::int64_t(std::int32_t(std::uint32_t(media_time))) : std::int64_t(media_time);
+      if (edit.media_time < -1 || edit.media_time > kMaxTicks) {
+        return context_.error(Errc::Invalid, in.file_bit_offset() - width,
+                              fmt::format("entry {}: media_time {} is neither -1 (empty edit) nor a media time", i, edit.media_time));
+      }
+      if (edit.segment_duration > std::uint64_t(kMaxTicks)) {
+        return context_.error(Errc::Invalid, in.file_bit_offset() - 2 * width,
+                              fmt::format("entry {}: segment_duration {} is out of range", i, edit.segment_duration));
+      }
       edit.rate_integer = std::int16_t(in.read(16));
       edit.rate_fraction = std::int16_t(in.read(16));
       track.edits.push_back(edit);
@@ -475,7 +487,7 @@ class MoovParser {
       SampleTable::OffsetRun run;
       run.count = std::uint32_t(in.read(32));
       const auto raw = std::uint32_t(in.read(32));
-      run.offset = full.version == 0 ? std::int64_t(raw) : std::int64_t(std::int32_t(raw));
+      run.offset = full.version == 0 ? std::int64_t(raw) : std::int64_t(std::int32_t(raw));  // |offset| < 2^32
       if (run.count > 0) runs.push_back(run);
     }
     return fields_ok(in, "ctts");
@@ -594,7 +606,14 @@ class MoovParser {
       return {};
     };
     std::uint64_t timed = 0;
-    for (const auto& run : table.time_to_sample) timed += run.count;
+    UInt128 ticks = 0;
+    for (const auto& run : table.time_to_sample) {
+      timed += run.count;
+      ticks += UInt128{run.count} * run.delta;
+    }
+    if (ticks > UInt128(kMaxTicks)) {
+      return context_.error(Errc::Invalid, box.payload_bit_offset, "the sample durations add up to more than 2^62 ticks");
+    }
     if (timed != table.sample_count) {
       M4F_TRY(mismatch(fmt::format("stts covers {} samples, stsz has {}", timed, table.sample_count)));
       table.sample_count = std::uint32_t(std::min<std::uint64_t>(timed, table.sample_count));
@@ -616,7 +635,8 @@ class MoovParser {
                               fmt::format("stsc entry {} names sample description {}, stsd has {}", i,
                                           run.description_index, track.sample_entries.size()));
       }
-      const std::uint64_t end = i + 1 < table.sample_to_chunk.size() ? table.sample_to_chunk[i + 1].first_chunk - 1 : chunks;
+      const std::uint64_t end =
+          i + 1 < table.sample_to_chunk.size() ? std::min<std::uint64_t>(table.sample_to_chunk[i + 1].first_chunk - 1, chunks) : chunks;
       if (run.first_chunk - 1 >= end) {
         if (run.first_chunk - 1 >= chunks) break;
         continue;
@@ -754,6 +774,7 @@ Result<Mp4Reader> Mp4Reader::open(std::shared_ptr<ByteSource> source, Limits lim
   std::uint64_t offset = 0;
   bool have_moov = false;
   bool have_mvhd = false;
+  std::uint64_t moov_offset = 0;
   while (offset < file_size) {
     std::array<std::uint8_t, 32> head{};
     const std::uint64_t head_size = std::min<std::uint64_t>(head.size(), file_size - offset);
@@ -766,6 +787,7 @@ Result<Mp4Reader> Mp4Reader::open(std::shared_ptr<ByteSource> source, Limits lim
     if (in.failed()) {
       return context.error(Errc::Truncated, offset * 8, fmt::format("{} bytes at the end of the file, too few for a box header", file_size - offset));
     }
+    ScopedPath path(context, box_name(type));
     if (size == 1) {
       size = in.read(64);
       header = 16;
@@ -781,8 +803,7 @@ Result<Mp4Reader> Mp4Reader::open(std::shared_ptr<ByteSource> source, Limits lim
                            fmt::format("box '{}' of {} bytes runs past the end of the file ({} bytes left)", box_name(type), size,
                                        file_size - offset));
     }
-    movie.top_level_boxes.push_back(BoxInfo{type, offset, size, header});
-    ScopedPath path(context, box_name(type));
+    if (movie.top_level_boxes.size() < kMaxRecordedTopLevelBoxes) movie.top_level_boxes.push_back(BoxInfo{type, offset, size, header});
     if (type == fourcc("moov")) {
       if (have_moov) return context.error(Errc::Invalid, offset * 8, "a second moov box");
       if (size > limits.max_header_bytes) {
@@ -792,11 +813,12 @@ Result<Mp4Reader> Mp4Reader::open(std::shared_ptr<ByteSource> source, Limits lim
       std::vector<std::uint8_t> bytes(size);
       M4F_TRY(reader.source_->read_at(offset, bytes));
       BitReader whole(bytes, offset * 8);
-      M4F_TRY_ASSIGN(auto moov, read_box(whole, context, false, size));
+      M4F_TRY_ASSIGN(auto moov, read_box(whole, context, true, size));
       MoovParser parser(context, movie);
       M4F_TRY(parser.parse_moov(moov));
       have_mvhd = parser.have_mvhd();
       have_moov = true;
+      moov_offset = offset;
     } else if (type == fourcc("ftyp")) {
       if (size > 4096) return context.error(Errc::LimitExceeded, offset * 8, "ftyp larger than 4096 bytes");
       std::vector<std::uint8_t> bytes(size - header);
@@ -817,8 +839,8 @@ Result<Mp4Reader> Mp4Reader::open(std::shared_ptr<ByteSource> source, Limits lim
     }
     offset += size;
   }
-  if (!have_moov) return context.error(Errc::Invalid, Error::kNoOffset, "no moov box");
-  if (!have_mvhd) return context.error(Errc::Invalid, Error::kNoOffset, "moov has no mvhd box");
+  if (!have_moov) return context.error(Errc::Invalid, file_size * 8, "no moov box before the end of the file");
+  if (!have_mvhd) return context.error(Errc::Invalid, moov_offset * 8, "moov has no mvhd box");
   if (movie.fragmented) {
     context.warn(Error::kNoOffset, "movie fragments are not read: only the samples described in moov are used");
   }

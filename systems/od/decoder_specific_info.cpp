@@ -67,7 +67,7 @@ void decode_video_object_layer(BitReader in, DecodedInfo& info) {
   }
 }
 
-Result<DecodedInfo> decode_visual_config(std::span<const std::uint8_t> bytes, ParseContext& context) {
+Result<DecodedInfo> decode_visual_config(std::span<const std::uint8_t> bytes, ParseContext& context, std::uint64_t base_bit_offset) {
   DecodedInfo info;
   info.kind = "VisualConfig";
   std::vector<std::string> codes;
@@ -98,7 +98,7 @@ Result<DecodedInfo> decode_visual_config(std::span<const std::uint8_t> bytes, Pa
     i += 3;
   }
   if (!saw_start_code) {
-    return context.error(Errc::Invalid, 0, "no start code in the MPEG-4 Visual decoder configuration");
+    return context.error(Errc::Invalid, base_bit_offset, "no start code in the MPEG-4 Visual decoder configuration");
   }
   std::string joined;
   for (const auto& code : codes) {
@@ -109,10 +109,11 @@ Result<DecodedInfo> decode_visual_config(std::span<const std::uint8_t> bytes, Pa
   return info;
 }
 
-Result<DecodedInfo> decode_audio_specific_config(std::span<const std::uint8_t> bytes, ParseContext& context) {
+Result<DecodedInfo> decode_audio_specific_config(std::span<const std::uint8_t> bytes, ParseContext& context,
+                                                 std::uint64_t base_bit_offset) {
   static constexpr std::int64_t kSamplingFrequencies[] = {96000, 88200, 64000, 48000, 44100, 32000, 24000,
                                                           22050, 16000, 12000, 11025, 8000,  7350};
-  BitReader in(bytes);
+  BitReader in(bytes, base_bit_offset);
   DecodedInfo info;
   info.kind = "AudioSpecificConfig";
   auto object_type = std::int64_t(in.read(5));
@@ -163,18 +164,19 @@ DecodedInfo describe_bifs_config(const BifsConfig& config) {
 }
 
 Result<std::optional<DecodedInfo>> decode_decoder_specific_info(std::uint8_t stream_type, std::uint8_t object_type_indication,
-                                                                std::span<const std::uint8_t> bytes, ParseContext& context) {
+                                                                std::span<const std::uint8_t> bytes, ParseContext& context,
+                                                                std::uint64_t base_bit_offset) {
   ScopedPath path(context, "DecoderSpecificInfo");
   if (stream_type == 0x03 && (object_type_indication == 0x01 || object_type_indication == 0x02)) {
-    M4F_TRY_ASSIGN(auto config, parse_bifs_config(bytes, object_type_indication, context));
+    M4F_TRY_ASSIGN(auto config, parse_bifs_config(bytes, object_type_indication, context, base_bit_offset));
     return std::optional<DecodedInfo>(describe_bifs_config(config));
   }
   if (stream_type == 0x04 && object_type_indication == 0x20) {
-    M4F_TRY_ASSIGN(auto info, decode_visual_config(bytes, context));
+    M4F_TRY_ASSIGN(auto info, decode_visual_config(bytes, context, base_bit_offset));
     return std::optional<DecodedInfo>(std::move(info));
   }
   if (stream_type == 0x05 && object_type_indication == 0x40) {
-    M4F_TRY_ASSIGN(auto info, decode_audio_specific_config(bytes, context));
+    M4F_TRY_ASSIGN(auto info, decode_audio_specific_config(bytes, context, base_bit_offset));
     return std::optional<DecodedInfo>(std::move(info));
   }
   return std::optional<DecodedInfo>();

@@ -29,7 +29,8 @@ struct DecodedInfo {
 // nullopt: no decoder for this stream (the caller shows hex). An Error: a decoder exists and the
 // bytes are wrong.
 Result<std::optional<DecodedInfo>> decode_decoder_specific_info(std::uint8_t stream_type, std::uint8_t object_type_indication,
-                                                                std::span<const std::uint8_t> bytes, ParseContext& context);
+                                                                std::span<const std::uint8_t> bytes, ParseContext& context,
+                                                                std::uint64_t base_bit_offset = 0);
 
 DecodedInfo describe_bifs_config(const BifsConfig& config);
 

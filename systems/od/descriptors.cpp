@@ -69,9 +69,9 @@ class DescriptorParser {
   }
 
  private:
-  Result<void> enter() {
+  Result<void> enter(const DescriptorHeader& header) {
     if (depth_ >= context_.limits().max_descriptor_depth) {
-      return context_.error(Errc::LimitExceeded, Error::kNoOffset,
+      return context_.error(Errc::LimitExceeded, header.start_bit_offset,
                             fmt::format("descriptors nested deeper than {}", context_.limits().max_descriptor_depth));
     }
     return {};
@@ -104,7 +104,7 @@ class DescriptorParser {
   }
 
   Result<ObjectDescriptor> object_descriptor_body(BitReader& reader, const DescriptorHeader& header) {
-    M4F_TRY(enter());
+    M4F_TRY(enter(header));
     DepthGuard guard(depth_);
     ScopedPath path(context_, descriptor_tag_name(header.tag));
     M4F_TRY_ASSIGN(auto payload, take_payload(reader, header));
@@ -169,7 +169,7 @@ class DescriptorParser {
   }
 
   Result<EsDescriptor> es_descriptor_body(BitReader& reader, const DescriptorHeader& header) {
-    M4F_TRY(enter());
+    M4F_TRY(enter(header));
     DepthGuard guard(depth_);
     ScopedPath path(context_, "ES_Descriptor");
     M4F_TRY_ASSIGN(auto payload, take_payload(reader, header));
@@ -237,6 +237,7 @@ class DescriptorParser {
       }
       M4F_TRY_ASSIGN(auto child, header_of(in));
       if (child.tag == kDecoderSpecificInfoTag && !config.decoder_specific_info) {
+        config.decoder_specific_info_bit_offset = child.payload_bit_offset;
         std::vector<std::uint8_t> info(child.size);
         in.read_bytes(info);
         config.decoder_specific_info = std::move(info);
@@ -267,6 +268,7 @@ class DescriptorParser {
       config.duration_flag = in.read_bit();
       config.timestamp_resolution = std::uint32_t(in.read(32));
       config.ocr_resolution = std::uint32_t(in.read(32));
+      const std::uint64_t lengths_offset = in.file_bit_offset();
       config.timestamp_length = std::uint8_t(in.read(8));
       config.ocr_length = std::uint8_t(in.read(8));
       config.au_length = std::uint8_t(in.read(8));
@@ -276,16 +278,9 @@ class DescriptorParser {
       config.packet_seq_num_length = std::uint8_t(in.read(5));
       in.skip(2);
       if (in.failed()) return context_.error(Errc::Truncated, in.file_bit_offset(), "custom SL fields");
-      const auto check = [&](unsigned value, unsigned max, const char* name) -> Result<void> {
-        if (value <= max) return {};
-        return context_.error(Errc::Invalid, in.file_bit_offset(), fmt::format("{} is {}, at most {} allowed", name, value, max));
-      };
-      M4F_TRY(check(config.timestamp_length, 64, "timeStampLength"));
-      M4F_TRY(check(config.ocr_length, 64, "OCRLength"));
-      M4F_TRY(check(config.au_length, 32, "AU_Length"));
-      M4F_TRY(check(config.instant_bitrate_length, 32, "instantBitrateLength"));
-      M4F_TRY(check(config.au_seq_num_length, 16, "AU_seqNumLength"));
-      M4F_TRY(check(config.packet_seq_num_length, 16, "packetSeqNumLength"));
+      if (auto problem = sl_length_problem(config)) {
+        return context_.error(Errc::Invalid, lengths_offset + problem->bit_position, problem->message);
+      }
     }
     // These two blocks sit outside the predefined == 0 branch (systems.md §2.5).
     if (config.duration_flag && in.bits_left() >= 64) {
@@ -325,6 +320,30 @@ void write_raw(BitWriter& writer, const RawDescriptor& descriptor) {
 }
 
 }  // namespace
+
+std::optional<SlLengthProblem> sl_length_problem(const SlConfig& config) {
+  struct Check { unsigned value, max, bit_position; const char* name; };
+  const Check checks[] = {{config.timestamp_length, 64, 0, "timeStampLength"},
+                          {config.ocr_length, 64, 8, "OCRLength"},
+                          {config.au_length, 32, 16, "AU_Length"},
+                          {config.instant_bitrate_length, 32, 24, "instantBitrateLength"},
+                          {config.degradation_priority_length, 15, 32, "degradationPriorityLength"},
+                          {config.au_seq_num_length, 16, 36, "AU_seqNumLength"},
+                          {config.packet_seq_num_length, 16, 41, "packetSeqNumLength"}};
+  for (const auto& check : checks) {
+    if (check.value > check.max) {
+      return SlLengthProblem{check.bit_position, fmt::format("{} is {}, at most {} allowed", check.name, check.value, check.max)};
+    }
+  }
+  return std::nullopt;
+}
+
+bool DecoderConfig::operator==(const DecoderConfig& other) const {
+  return object_type_indication == other.object_type_indication && stream_type == other.stream_type &&
+         up_stream == other.up_stream && buffer_size_db == other.buffer_size_db && max_bitrate == other.max_bitrate &&
+         avg_bitrate == other.avg_bitrate && decoder_specific_info == other.decoder_specific_info &&
+         extensions == other.extensions;
+}
 
 const char* descriptor_tag_name(std::uint8_t tag) {
   switch (tag) {

@@ -82,8 +82,9 @@ struct DecoderConfig {
   std::uint32_t max_bitrate = 0;
   std::uint32_t avg_bitrate = 0;
   std::optional<std::vector<std::uint8_t>> decoder_specific_info;
+  std::uint64_t decoder_specific_info_bit_offset = 0;  // where it was read; not part of the value
   std::vector<RawDescriptor> extensions;  // ProfileLevelIndicationIndex and others
-  bool operator==(const DecoderConfig&) const = default;
+  bool operator==(const DecoderConfig& other) const;
 };
 
 struct EsDescriptor {
@@ -124,6 +125,14 @@ struct ObjectDescriptor {
 
   bool is_initial() const { return tag == kInitialObjectDescriptorTag || tag == kMp4IodTag; }
 };
+
+// The SL length fields have ranges (systems.md §2.5); returns the first one out of range, with
+// its bit position from timeStampLength.
+struct SlLengthProblem {
+  unsigned bit_position;
+  std::string message;
+};
+std::optional<SlLengthProblem> sl_length_problem(const SlConfig& config);
 
 // Expandable size (14496-1 §8.3.3): 1 to 4 bytes of 7 bits each.
 struct DescriptorHeader {

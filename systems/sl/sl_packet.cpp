@@ -10,6 +10,9 @@ namespace m4f::systems::sl {
 Result<PacketHeader> decode_packet_header(std::span<const std::uint8_t> packet, const od::SlConfig& config,
                                           ParseContext& context, std::uint64_t base_bit_offset) {
   ScopedPath path(context, "SL_PacketHeader");
+  if (auto problem = od::sl_length_problem(config)) {
+    return context.error(Errc::Invalid, Error::kNoOffset, "SLConfig: " + problem->message);
+  }
   BitReader in(packet, base_bit_offset);
   PacketHeader header;
   if (config.use_access_unit_start) header.access_unit_start = in.read_bit();

@@ -1,0 +1,506 @@
+#!/usr/bin/env python3
+"""Writes the corrupt-input regression files of tests/corrupt/files/, each named by its defect.
+
+Run by hand (python3, stdlib only): python3 tests/corrupt/make_corrupt_files.py
+Every file is built from scratch here: a minimal valid MP4 (or OD access unit, DSI, SL packet)
+is assembled box by box and then broken in one place. Nothing comes from an external corpus.
+For each file the script prints where the defect sits; corrupt_inputs_test.cpp asserts those
+offsets, so rerun the script and update the test together.
+"""
+
+import os
+import struct
+import sys
+
+OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "files")
+
+
+def u8(v):
+    return struct.pack(">B", v)
+
+
+def u16(v):
+    return struct.pack(">H", v)
+
+
+def u32(v):
+    return struct.pack(">I", v)
+
+
+def u64(v):
+    return struct.pack(">Q", v)
+
+
+# ---------------------------------------------------------------------------------------------
+# Boxes (ISO/IEC 14496-12 §4.2). A Box is serialized at a known file offset so that the script
+# can report the offset of any field after corrupting it.
+
+
+class Box:
+    def __init__(self, kind, body=b"", kids=None, version=None, flags=0):
+        self.kind = kind.encode() if isinstance(kind, str) else kind
+        self.body = body          # fields after the (full) header, before the children
+        self.kids = kids or []
+        self.version = version    # not None: a FullBox
+        self.flags = flags
+        self.size_field = None    # overrides the 32-bit size written
+        self.largesize = None     # writes size 1 and this 64-bit size
+        self.offset = None        # set by serialize()
+        self.size = None
+
+    def child(self, kind, nth=0):
+        found = [k for k in self.kids if k.kind == kind.encode()]
+        return found[nth]
+
+    def header_size(self):
+        return 16 if self.largesize is not None else 8
+
+    def payload_offset(self):
+        return self.offset + self.header_size()
+
+    def fields_offset(self):
+        """Offset of the first field after the FullBox version/flags."""
+        return self.payload_offset() + (4 if self.version is not None else 0)
+
+    def serialize(self, at):
+        self.offset = at
+        content = b""
+        if self.version is not None:
+            content += u8(self.version) + self.flags.to_bytes(3, "big")
+        content += self.body
+        pos = at + self.header_size() + len(content)
+        for kid in self.kids:
+            data = kid.serialize(pos)
+            content += data
+            pos += len(data)
+        self.size = self.header_size() + len(content)
+        if self.largesize is not None:
+            return u32(1) + self.kind + u64(self.largesize) + content
+        size = self.size if self.size_field is None else self.size_field
+        return u32(size) + self.kind + content
+
+
+def full(kind, body=b"", kids=None, version=0, flags=0):
+    return Box(kind, body, kids, version=version, flags=flags)
+
+
+# ---------------------------------------------------------------------------------------------
+# Descriptors (ISO/IEC 14496-1 §8.3.3 framing; systems.md §1-§2).
+
+
+def size_bytes(n, width=None):
+    """Expandable size: shortest form, or `width` bytes (the padded 80 80 .. nn form)."""
+    groups = []
+    while True:
+        groups.insert(0, n & 0x7F)
+        n >>= 7
+        if n == 0:
+            break
+    if width is not None:
+        groups = [0] * (width - len(groups)) + groups
+    return bytes([(g | 0x80) if i + 1 < len(groups) else g for i, g in enumerate(groups)])
+
+
+def desc(tag, payload, size=None):
+    return u8(tag) + size_bytes(len(payload) if size is None else size) + payload
+
+
+def decoder_config(stream_type, oti, dsi=None):
+    body = u8(oti) + u8((stream_type << 2) | 1) + (1024).to_bytes(3, "big") + u32(0) + u32(0)
+    if dsi is not None:
+        body += desc(0x05, dsi)
+    return desc(0x04, body)
+
+
+SL_MP4 = desc(0x06, b"\x02")  # predefined 2, as MP4 files carry it
+
+
+def es_descriptor(es_id=0, stream_type=3, oti=1, dsi=b"\x08\x20", size=None):
+    body = u16(es_id) + u8(0) + decoder_config(stream_type, oti, dsi) + SL_MP4
+    return desc(0x03, body, size)
+
+
+# A BIFSConfig (v1): nodeIDbits 1, routeIDbits 0, isCommandStream 1, pixelMetric 1, no size.
+BIFS_CONFIG = b"\x08\x30"
+
+
+# ---------------------------------------------------------------------------------------------
+# A minimal valid movie: ftyp, mdat (the samples), moov (mvhd, iods, one trak per track).
+
+
+class Track:
+    def __init__(self, track_id, samples, chunks=None, handler="sdsm", esd=None):
+        self.track_id = track_id
+        self.samples = samples             # list of bytes
+        self.chunks = chunks or [len(samples)]  # samples per chunk
+        self.handler = handler
+        self.esd = esd if esd is not None else es_descriptor(dsi=BIFS_CONFIG)
+        self.edits = None                  # elst body (after version/flags), or None
+        self.elst_version = 0
+        self.references = []               # tref entries: (type, [track IDs])
+
+
+def build_trak(track, chunk_offsets, timescale=1000):
+    tkhd = full("tkhd", u32(0) + u32(0) + u32(track.track_id) + u32(0) + u32(1000 * len(track.samples)) +
+                b"\0" * 8 + u16(0) + u16(0) + u16(0) + u16(0) +
+                b"".join(u32(v) for v in (0x10000, 0, 0, 0, 0x10000, 0, 0, 0, 0x40000000)) + u32(0) + u32(0),
+                flags=1)
+    mdhd = full("mdhd", u32(0) + u32(0) + u32(timescale) + u32(1000 * len(track.samples)) +
+                u16(0x55C4) + u16(0))  # language 'und'
+    hdlr = full("hdlr", u32(0) + track.handler.encode() + b"\0" * 12 + b"corrupt test\0")
+    dinf = Box("dinf", kids=[full("dref", u32(1), [full("url ", flags=1)])])
+    entry = Box("mp4s", b"\0" * 6 + u16(1), [full("esds", track.esd)])
+    stsd = full("stsd", u32(1), [entry])
+    stts = full("stts", u32(1) + u32(len(track.samples)) + u32(1000))
+    runs = []
+    for i, count in enumerate(track.chunks):
+        if not runs or runs[-1][1] != count:
+            runs.append((i + 1, count))
+    stsc = full("stsc", u32(len(runs)) + b"".join(u32(first) + u32(count) + u32(1) for first, count in runs))
+    stsz = full("stsz", u32(0) + u32(len(track.samples)) + b"".join(u32(len(s)) for s in track.samples))
+    stco = full("stco", u32(len(chunk_offsets)) + b"".join(u32(o) for o in chunk_offsets))
+    stbl = Box("stbl", kids=[stsd, stts, stsc, stsz, stco])
+    minf = Box("minf", kids=[full("nmhd"), dinf, stbl])
+    mdia = Box("mdia", kids=[mdhd, hdlr, minf])
+    kids = [tkhd]
+    if track.references:
+        kids.append(Box("tref", kids=[Box(kind, b"".join(u32(i) for i in ids)) for kind, ids in track.references]))
+    if track.edits is not None:
+        kids.append(Box("edts", kids=[full("elst", track.edits, version=track.elst_version)]))
+    kids.append(mdia)
+    return Box("trak", kids=kids)
+
+
+class Movie:
+    def __init__(self, tracks):
+        self.tracks = tracks
+        self.ftyp = Box("ftyp", b"isom" + u32(0) + b"isom" + b"mp41")
+        self.iods = full("iods", desc(0x10, u16((1 << 6) | 0x0F) + b"\xFF\xFE\xFF\xFF\xFE" +
+                                      b"".join(desc(0x0E, u32(t.track_id)) for t in tracks)))
+        self.mvhd = full("mvhd", u32(0) + u32(0) + u32(1000) + u32(1000) + u32(0x10000) + u16(0x100) +
+                         b"\0" * 10 + b"".join(u32(v) for v in (0x10000, 0, 0, 0, 0x10000, 0, 0, 0, 0x40000000)) +
+                         b"\0" * 24 + u32(len(tracks) + 1))
+        self.moov_extra = []   # boxes appended to moov
+        self.after = []        # top-level boxes after moov
+        self.with_moov = True
+        # mdat first, so that chunk offsets are known before moov is laid out.
+        self.ftyp.serialize(0)
+        data = b""
+        self.chunk_offsets = []
+        base = self.ftyp.size + 8
+        for track in tracks:
+            offsets, i = [], 0
+            for count in track.chunks:
+                offsets.append(base + len(data))
+                for s in track.samples[i:i + count]:
+                    data += s
+                i += count
+            self.chunk_offsets.append(offsets)
+        self.mdat = Box("mdat", data)
+        self.traks = [build_trak(t, o) for t, o in zip(tracks, self.chunk_offsets)]
+        self.moov = Box("moov", kids=[self.mvhd, self.iods] + self.traks)
+
+    def build(self):
+        self.moov.kids += self.moov_extra
+        self.moov_extra = []
+        out = self.ftyp.serialize(0)
+        out += self.mdat.serialize(len(out))
+        if self.with_moov:
+            out += self.moov.serialize(len(out))
+        for box in self.after:
+            out += box.serialize(len(out))
+        return bytearray(out)
+
+
+def stbl_box(movie, kind, track=0):
+    trak = movie.traks[track]
+    return trak.child("mdia").child("minf").child("stbl").child(kind)
+
+
+def one_track(samples=None, chunks=None):
+    samples = samples or [b"\xC0\x01\x02", b"\xC0\x03\x04\x05"]
+    return Movie([Track(1, samples, chunks)])
+
+
+# ---------------------------------------------------------------------------------------------
+
+REPORT = []
+
+
+def write(name, data, note):
+    assert len(data) < 2048, name
+    with open(os.path.join(OUT, name), "wb") as f:
+        f.write(bytes(data))
+    REPORT.append(f"{name:48s} {len(data):5d} bytes  {note}")
+
+
+def mp4_files():
+    # A top-level box claims more bytes than the file has.
+    m = one_track()
+    m.mdat.size_field = 0x00100000
+    data = m.build()
+    write("mp4-box-size-past-eof.mp4", data, f"mdat at byte {m.mdat.offset} claims 1048576 bytes")
+
+    # A box whose size is smaller than its own 8-byte header.
+    m = one_track()
+    nmhd = m.traks[0].child("mdia").child("minf").child("nmhd")
+    nmhd.size_field = 4
+    data = m.build()
+    write("mp4-box-size-smaller-than-header.mp4", data, f"moov/trak/mdia/minf/nmhd at byte {nmhd.offset} has size 4")
+
+    # 64-bit largesize near 2^64 at top level: offset + size would wrap.
+    m = one_track()
+    free = Box("free", b"\0" * 8)
+    free.largesize = 0xFFFFFFFFFFFFFFF8
+    m.after.append(free)
+    data = m.build()
+    write("mp4-largesize-overflow.mp4", data, f"free at byte {free.offset}: largesize 2^64-8")
+
+    # The same inside moov, where the parent bound must catch it.
+    m = one_track()
+    udta = Box("udta", b"\0" * 8)
+    udta.largesize = 0xFFFFFFFFFFFFFFF8
+    m.moov_extra.append(udta)
+    data = m.build()
+    write("mp4-largesize-overflow-in-moov.mp4", data, f"moov/udta at byte {udta.offset}: largesize 2^64-8")
+
+    # Size 0 ("to the end of the file") is for top-level boxes only.
+    m = one_track()
+    udta = Box("udta", b"\0" * 8)
+    udta.size_field = 0
+    m.moov_extra.append(udta)
+    data = m.build()
+    write("mp4-size-zero-inside-moov.mp4", data, f"moov/udta at byte {udta.offset} has size 0")
+
+    # The file ends in the middle of moov.
+    m = one_track()
+    data = m.build()
+    cut = m.moov.offset + m.moov.size // 2
+    write("mp4-truncated-in-moov.mp4", data[:cut],
+          f"moov at byte {m.moov.offset} of {m.moov.size} bytes, file cut at {cut}")
+
+    # stsz entry count whose table would be 16 GiB.
+    m = one_track()
+    stsz = stbl_box(m, "stsz")
+    stsz.body = u32(0) + u32(0xFFFFFFFF) + stsz.body[8:]
+    data = m.build()
+    write("mp4-stsz-count-overflow.mp4", data, f"stsz entry count at byte {stsz.fields_offset() + 4}")
+
+    # Constant-size stsz whose sample count is over Limits::max_samples_per_track.
+    m = one_track()
+    stsz = stbl_box(m, "stsz")
+    stsz.body = u32(3) + u32(0xFFFFFFFF)
+    data = m.build()
+    write("mp4-stsz-constant-count-over-limit.mp4", data, f"stsz sample_count at byte {stsz.fields_offset() + 4}")
+
+    # stsc first_chunk 0 (chunks are numbered from 1).
+    m = one_track()
+    stsc = stbl_box(m, "stsc")
+    stsc.body = u32(1) + u32(0) + u32(2) + u32(1)
+    data = m.build()
+    write("mp4-stsc-first-chunk-zero.mp4", data, f"stsc entry 0 at byte {stsc.fields_offset() + 4}")
+
+    # stsc samples_per_chunk 0, in the second entry.
+    m = one_track(chunks=[1, 1])
+    stsc = stbl_box(m, "stsc")
+    stsc.body = u32(2) + u32(1) + u32(1) + u32(1) + u32(2) + u32(0) + u32(1)
+    data = m.build()
+    write("mp4-stsc-zero-samples-per-chunk.mp4", data, f"stsc entry 1 at byte {stsc.fields_offset() + 16}")
+
+    # stsc maps samples to chunks that stco does not list: entries {1: 1 sample}, {3: 1 sample}
+    # put samples 2 and 3 in chunks 2 and 3, but stco has only chunk 1 (which holds all 3).
+    m = one_track(samples=[b"\xC0\x01", b"\xC0\x02", b"\xC0\x03"], chunks=[3])
+    stsc = stbl_box(m, "stsc")
+    stsc.body = u32(2) + u32(1) + u32(1) + u32(1) + u32(3) + u32(1) + u32(1)
+    data = m.build()
+    write("mp4-stsc-chunk-past-stco.mp4", data, f"stsc entry 1 at byte {stsc.fields_offset() + 16} names chunk 3")
+
+    # The second chunk's offset is past the end of the file: opening succeeds, reading fails.
+    m = one_track(chunks=[1, 1])
+    stco = stbl_box(m, "stco")
+    stco.body = u32(2) + u32(m.chunk_offsets[0][0]) + u32(0x10000)
+    data = m.build()
+    write("mp4-stco-offset-past-eof.mp4", data, f"stco entry 1 at byte {stco.fields_offset() + 8} = 65536")
+
+    # udta nested 40 deep inside moov/udta. The reader does not descend into udta children,
+    # so the 32-level box limit is not reached with default limits.
+    m = one_track()
+    inner = Box("udta", b"\0" * 4)
+    for _ in range(39):
+        inner = Box("udta", kids=[inner])
+    m.moov.kids.insert(1, inner)  # after mvhd, before iods and trak
+    data = m.build()
+    entry = stbl_box(m, "stsd").child("mp4s")
+    write("mp4-nesting-too-deep.mp4", data,
+          f"moov/udta at byte {inner.offset}, payload {inner.payload_offset()}; mp4s payload {entry.payload_offset()}")
+
+    # No moov at all.
+    m = one_track()
+    m.with_moov = False
+    m.after.append(Box("free", b"\0" * 8))
+    data = m.build()
+    write("mp4-no-moov.mp4", data, f"file of {len(data)} bytes")
+
+    # A second moov.
+    m = one_track()
+    data = m.build()
+    second = m.moov.offset + m.moov.size
+    data += data[m.moov.offset:second]
+    write("mp4-two-moov.mp4", data, f"second moov at byte {second}")
+
+    # tkhd track_ID 0.
+    m = one_track()
+    m.tracks[0].track_id = 0
+    tkhd = m.traks[0].child("tkhd")
+    tkhd.body = tkhd.body[:8] + u32(0) + tkhd.body[12:]
+    data = m.build()
+    write("mp4-track-id-zero.mp4", data, f"tkhd payload at {tkhd.payload_offset()}, track_ID at {tkhd.fields_offset() + 8}")
+
+    # Two tracks with track_ID 1.
+    m = Movie([Track(1, [b"\xC0\x01"]), Track(1, [b"\xC0\x02"])])
+    data = m.build()
+    write("mp4-duplicate-track-id.mp4", data, f"second trak at byte {m.traks[1].offset}")
+
+    # minf without stbl.
+    m = one_track()
+    minf = m.traks[0].child("mdia").child("minf")
+    minf.kids = [k for k in minf.kids if k.kind != b"stbl"]
+    data = m.build()
+    write("mp4-missing-stbl.mp4", data, f"trak at byte {m.traks[0].offset}")
+
+    # stts covers 1 sample, stsz has 2.
+    m = one_track()
+    stts = stbl_box(m, "stts")
+    stts.body = u32(1) + u32(1) + u32(1000)
+    data = m.build()
+    write("mp4-stts-count-mismatch.mp4", data, f"trak at byte {m.traks[0].offset}, stts at {stts.offset}")
+
+    # A media edit with media_time -2^63: presentation_shift = 0 - media_time overflows int64.
+    m = one_track()
+    m.tracks[0].edits = u32(1) + u64(1000) + u64(0x8000000000000000) + u16(1) + u16(0)
+    m.tracks[0].elst_version = 1
+    m.traks[0] = build_trak(m.tracks[0], m.chunk_offsets[0])
+    m.moov.kids[2] = m.traks[0]
+    data = m.build()
+    elst = m.traks[0].child("edts").child("elst")
+    write("mp4-elst-media-time-overflow.mp4", data, f"elst media_time at byte {elst.fields_offset() + 12}")
+
+    # ftyp shorter than major_brand + minor_version.
+    m = one_track()
+    m.ftyp.body = b"isom"
+    data = m.build()
+    write("mp4-ftyp-too-short.mp4", data, "ftyp payload at byte 8 has 4 bytes")
+
+    # iods: an MP4_IOD of 3 bytes, too short for its profile-level indications.
+    m = one_track()
+    m.iods.body = desc(0x10, u16((1 << 6) | 0x0F) + b"\xFF")
+    data = m.build()
+    iod_payload = m.iods.fields_offset() + 2
+    write("iods-truncated.mp4", data, f"MP4_IOD payload at byte {iod_payload}, ends at {iod_payload + 3}")
+
+    # esds: the ES_Descriptor's size runs 10 bytes past the esds box.
+    esd = es_descriptor(dsi=BIFS_CONFIG)
+    m = Movie([Track(1, [b"\xC0\x01"], esd=es_descriptor(dsi=BIFS_CONFIG, size=len(esd) - 2 + 10))])
+    data = m.build()
+    esds = m.traks[0].child("mdia").child("minf").child("stbl").child("stsd").child("mp4s").child("esds")
+    write("esds-descriptor-past-box.mp4", data,
+          f"ES_Descriptor payload at byte {esds.fields_offset() + 2}, size {len(esd) - 2 + 10}, box has {len(esd) - 2}")
+
+    # A BIFS track whose BIFSConfig (in the esds) is one byte: too short for either layout.
+    m = Movie([Track(1, [b"\xC0\x01"], esd=es_descriptor(dsi=b"\x08"))])
+    data = m.build()
+    esds = m.traks[0].child("mdia").child("minf").child("stbl").child("stsd").child("mp4s").child("esds")
+    # esds fields: 03 len | ES_ID(2) flags(1) | 04 len | 13 bytes | 05 01 | DSI
+    dsi_at = esds.fields_offset() + 2 + 3 + 2 + 13 + 2
+    write("mp4-bifsconfig-truncated-in-esds.mp4", data, f"DSI (1 byte) at byte {dsi_at}")
+
+
+def od_track_files():
+    # An OD track whose ObjectDescriptorUpdate names ES_ID_Ref 5; its mpod lists one track.
+    od10 = u16((10 << 6) | 0x1F)
+    au = desc(0x01, desc(0x11, od10 + desc(0x0F, u16(5))))
+    scene = Track(1, [b"\xC0\x01"])
+    objects = Track(2, [au], handler="odsm", esd=es_descriptor(stream_type=1, oti=1, dsi=None))
+    objects.references = [("mpod", [1])]
+    m = Movie([scene, objects])
+    data = m.build()
+    at = m.chunk_offsets[1][0]
+    write("mp4-od-es-id-ref-outside-mpod.mp4", data,
+          f"OD AU at byte {at} ({len(au)} bytes), its ES_ID_Ref at byte {at + 6}")
+
+
+def od_files():
+    od10 = u16((10 << 6) | 0x1F)  # ObjectDescriptorID 10, URL_Flag 0, reserved 11111
+
+    # ES_ID_Ref inside an MP4_OD says 5 bytes; the MP4_OD has 2 left.
+    mp4_od = desc(0x11, od10 + u8(0x0F) + u8(5) + u16(1))
+    au = desc(0x01, mp4_od)
+    write("od-descriptor-size-past-parent.od", au, "ES_ID_Ref size at byte 7, its payload at byte 8")
+
+    # A descriptor size field of five bytes (80 80 80 80 00).
+    au = desc(0x01, u8(0x11) + b"\x80\x80\x80\x80\x00")
+    write("od-size-field-five-bytes.od", au, "MP4_OD tag at byte 2")
+
+    # A valid ObjectDescriptorExecute, then a command with the forbidden tag 0x00.
+    au = desc(0x08, u16(10 << 6)) + desc(0x00, u16(10 << 6))
+    write("od-forbidden-tag-zero.od", au, "second command at byte 4")
+
+    # The first command's size runs past the access unit.
+    au = desc(0x01, mp4_od, size=127)
+    write("od-command-size-past-au.od", au, f"command at byte 0 says 127, AU has {len(au) - 2} left")
+
+    # ES_DescriptorUpdate whose ES_Descriptor (starting at bit 10) has no DecoderConfigDescriptor.
+    es = desc(0x03, u16(5) + u8(0) + SL_MP4)
+    bits = format(10, "010b") + "".join(format(b, "08b") for b in es)
+    bits += "0" * (-len(bits) % 8)
+    body = int(bits, 2).to_bytes(len(bits) // 8, "big")
+    au = desc(0x03, body)
+    write("od-es-descriptor-without-decoder-config.od", au, "ES_Descriptor payload at bit 42 (byte 5, bit 2)")
+
+    # SLConfigDescriptor (custom) with timeStampLength 65.
+    sl = (u8(0) + u8(0b11100100) + u32(1000) + u32(0) + u8(65) + u8(0) + u8(0) + u8(0) +
+          ((0 << 12) | (0 << 7) | (0 << 2) | 3).to_bytes(2, "big"))
+    es = desc(0x03, u16(3) + u8(0) + decoder_config(3, 1, BIFS_CONFIG) + desc(0x06, sl))
+    od = desc(0x01, od10 + es)
+    au = desc(0x01, od)
+    sl_payload = len(au) - len(sl)
+    write("od-sl-timestamp-length-over-64.od", au,
+          f"SLConfig payload at byte {sl_payload}, timeStampLength at {sl_payload + 10}, fields end at {sl_payload + 16}")
+
+    # ES_Descriptors nested 20 deep inside an ObjectDescriptor's ES_Descriptor. The parser reads
+    # nested ES_Descriptors as opaque extensions, so Limits::max_descriptor_depth (16) is not
+    # reached with default limits.
+    inner = b""
+    for _ in range(20):
+        inner = desc(0x03, u16(7) + u8(0) + inner)
+    es = desc(0x03, u16(3) + u8(0) + decoder_config(3, 1, BIFS_CONFIG) + SL_MP4 + inner)
+    od = desc(0x01, od10 + es)
+    au = desc(0x01, od)
+    es_at = len(au) - len(es)
+    write("od-nesting-too-deep.od", au, f"outer ES_Descriptor tag at byte {es_at}")
+
+
+def dsi_and_sl_files():
+    # BIFSConfig with hasSize set in both layouts but only 3 bytes: too short for either.
+    write("bifsconfig-truncated.bin", b"\x00\x28\x50", "3 bytes; v1 needs 6, v2 needs 7")
+
+    # SL packet header under the config stated in corrupt_inputs_test.cpp (AU start/end, RAP,
+    # 8-bit AU_seqNum, timestamps of 32 bits): DTS and CTS flags set, 3 bytes given.
+    bits = "1" + "1" + "1" + format(0x2A, "08b") + "1" + "1" + "0" * 11
+    write("sl-header-truncated.bin", int(bits, 2).to_bytes(3, "big"), "header needs 77 bits, 24 given")
+
+
+def main():
+    os.makedirs(OUT, exist_ok=True)
+    for name in os.listdir(OUT):
+        os.remove(os.path.join(OUT, name))
+    mp4_files()
+    od_track_files()
+    od_files()
+    dsi_and_sl_files()
+    print("\n".join(REPORT))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
