@@ -26,6 +26,8 @@ if(M4FACE_BUILD_FUZZERS)
 endif()
 
 add_subdirectory(systems)
+add_subdirectory(bifs)
+target_link_libraries(m4face_all INTERFACE m4face_bifs)
 add_subdirectory(apps/m4face)
 add_subdirectory(apps/sample)
 

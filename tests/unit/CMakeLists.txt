@@ -6,3 +6,4 @@ m4face_add_test(systems_unit_tests
   sl_packet_test.cpp
   mp4_round_trip_test.cpp
   demuxer_test.cpp)
+add_subdirectory(bifs)
