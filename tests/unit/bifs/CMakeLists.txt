@@ -8,3 +8,6 @@ target_compile_definitions(bifs_tables_tests PRIVATE
   M4FACE_BIFS_TEST_SCRATCH="${CMAKE_CURRENT_BINARY_DIR}/scratch"
   # For a binary started by hand, without the M4FACE_SOURCE_DIR that ctest sets.
   M4FACE_BIFS_NODES_TXT="${PROJECT_SOURCE_DIR}/bifs/spec/nodes.txt")
+
+m4face_add_test(bifs_scene_tests ../scene_graph_test.cpp)
+target_link_libraries(bifs_scene_tests PRIVATE m4face::bifs)
