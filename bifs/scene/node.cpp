@@ -127,9 +127,6 @@ Result<void> Node::check(std::size_t index, const FieldValue& value) const {
   if (type_of(value) != info.type)
     return make_error(Errc::Invalid, fmt::format("{}.{} is {}, not {}", type_name(), info.name,
                                                  field_type_name(info.type), field_type_name(type_of(value))));
-  if (const auto* items = std::get_if<std::vector<NodePtr>>(&value))
-    for (const NodePtr& item : *items)
-      if (!item) return make_error(Errc::Invalid, fmt::format("{}.{}: NULL in an MFNode", type_name(), info.name));
   if (!is_node_type(info.type) || !(is_child_field(index) || is_proto_instance())) return {};
   const auto makes_cycle = [&](const NodePtr& child) { return child && reaches(child, this); };
   bool cycle = false;

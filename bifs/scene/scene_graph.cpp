@@ -301,7 +301,7 @@ Result<void> SceneGraph::replace_value(Node& node, std::size_t field, MfPosition
   });
 }
 
-void SceneGraph::substitute(const NodePtr& old_node, const NodePtr& replacement) {
+void SceneGraph::substitute(const NodePtr& old_node, const NodePtr& replacement, bool erase_from_lists) {
   if (root_ == old_node) root_ = replacement;
   if (!root_) return;
   for (const NodePtr& parent : collect({root_}, Walk::FieldsAndBodies)) {
@@ -313,7 +313,7 @@ void SceneGraph::substitute(const NodePtr& old_node, const NodePtr& replacement)
         if (changed) *single = replacement;
       } else {
         auto& items = std::get<std::vector<NodePtr>>(value);
-        if (replacement) {
+        if (!erase_from_lists) {
           for (NodePtr& item : items) {
             if (item != old_node) continue;
             item = replacement;
@@ -335,7 +335,7 @@ void SceneGraph::drop_routes_of(const Node* node) {
 void SceneGraph::delete_node(const NodePtr& node) {
   if (!node) detail::precondition_failed("delete_node needs a node");
   const NodePtr keep = node;  // the caller's pointer may live in a field about to be cleared
-  substitute(keep, nullptr);
+  substitute(keep, nullptr, true);
   drop_routes_of(keep.get());
   if (keep->id() != 0 && defs_.find_by_id(keep->id()) == keep) defs_.undefine(keep->id());
 }
@@ -369,7 +369,7 @@ Result<void> SceneGraph::replace_node(const NodePtr& node, NodePtr replacement) 
         return make_error(Errc::Invalid, fmt::format("NodeReplace: the new {} contains a parent of the node it "
                                                      "replaces (a cycle)", replacement->type_name()));
   }
-  substitute(keep, replacement);
+  substitute(keep, replacement, false);
   drop_routes_of(keep.get());
   if (keep->id() != 0 && defs_.find_by_id(keep->id()) == keep) defs_.undefine(keep->id());
   return {};

@@ -101,7 +101,7 @@ class SceneGraph {
   // its DEF entry. The new node of a replacement keeps its own ID, if any.
   // The NodePtr forms take a node looked up before the command's new node was decoded (which may
   // DEF the same ID); the DEF entry is dropped only if it still names the old node. A NULL
-  // replacement removes the instances.
+  // replacement leaves NULL in its place, so later siblings keep their index (as GPAC does).
   systems::Result<void> delete_node(std::uint32_t id);
   void delete_node(const NodePtr& node);
   systems::Result<void> replace_node(std::uint32_t id, NodePtr replacement);
@@ -147,9 +147,9 @@ class SceneGraph {
   // forwarded through the IS bindings) and notifies.
   template <class Edit>
   systems::Result<void> edit_mf(Node& node, std::size_t field, Edit&& edit);
-  // Replaces (or, with NULL, removes) every occurrence of `old_node` in every node-typed field of
-  // every node reachable from the root, notifying each changed field.
-  void substitute(const NodePtr& old_node, const NodePtr& replacement);
+  // Replaces every occurrence of `old_node` in every node-typed field of every node reachable
+  // from the root, notifying each changed field; `erase_from_lists` removes MF items instead.
+  void substitute(const NodePtr& old_node, const NodePtr& replacement, bool erase_from_lists);
   void drop_routes_of(const Node* node);
   void notify(Node& node, std::size_t field);
   static void notify_sink(void* graph, Node& node, std::size_t field);

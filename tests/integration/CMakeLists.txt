@@ -1,1 +1,2 @@
 m4face_add_test(corpus_systems_tests corpus_systems_test.cpp gpac_reports.cpp gpac_reports_test.cpp)
+m4face_add_test(corpus_bifs_tests corpus_bifs_test.cpp)

@@ -240,9 +240,10 @@ TEST(SceneGraph, SetFieldChecksTypesAndNotifies) {
   EXPECT_NE(wrong.error().message.find("FAP.open_jaw is SFInt32, not SFFloat"), std::string::npos);
   EXPECT_FALSE(graph.set_field(fap, "no_such_fap", std::int32_t{1}).ok());
   EXPECT_FALSE(graph.set_field(fap, fap.field_count(), std::int32_t{1}).ok());
-  EXPECT_FALSE(graph.set_field(*scene.fdp, "faceDefTables", std::vector<NodePtr>{nullptr}).ok());
   EXPECT_EQ(fap.get<std::int32_t>(open_jaw), -50);
   EXPECT_EQ(seen.size(), 1u);  // failed writes do not notify
+  // MPEG-4 keeps NULL items in node lists (a node replaced by NULL keeps its siblings' index).
+  EXPECT_TRUE(graph.set_field(*scene.fdp, "faceDefTables", std::vector<NodePtr>{nullptr}).ok());
 }
 
 TEST(SceneGraph, NodeValuesMayNotMakeACycle) {
@@ -397,7 +398,8 @@ TEST(SceneGraph, IndexedMfEdits) {
   ASSERT_TRUE(graph.insert_value(*transform, children, MfPosition::end(), a).ok());
   ASSERT_TRUE(graph.insert_value(*transform, children, MfPosition::begin(), b).ok());
   EXPECT_EQ(transform->get<std::vector<NodePtr>>(children), (std::vector<NodePtr>{b, a}));
-  EXPECT_FALSE(graph.insert_value(*transform, children, MfPosition::end(), NodePtr{}).ok());
+  ASSERT_TRUE(graph.insert_value(*transform, children, MfPosition::end(), NodePtr{}).ok());
+  EXPECT_EQ(transform->get<std::vector<NodePtr>>(children), (std::vector<NodePtr>{b, a, nullptr}));
 }
 
 TEST(SceneGraph, Limits) {

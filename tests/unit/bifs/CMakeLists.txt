@@ -11,3 +11,6 @@ target_compile_definitions(bifs_tables_tests PRIVATE
 
 m4face_add_test(bifs_scene_tests ../scene_graph_test.cpp)
 target_link_libraries(bifs_scene_tests PRIVATE m4face::bifs)
+
+m4face_add_test(bifs_decoder_tests ../bifs_decoder_test.cpp)
+target_link_libraries(bifs_decoder_tests PRIVATE m4face::bifs)

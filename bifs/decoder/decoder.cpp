@@ -1,0 +1,578 @@
+#include "bifs/decoder/decoder.hpp"
+
+#include <bit>
+#include <cmath>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "systems/core/bit_reader.hpp"
+
+namespace m4f::bifs {
+namespace {
+
+using systems::Errc;
+using systems::Error;
+using systems::Result;
+using systems::ScopedPath;
+
+constexpr std::size_t kMaxNameLength = 4096;
+constexpr unsigned kFirstVersionWithProtoCode = 2;
+
+enum CommandCode : unsigned { kInsert = 0, kDelete = 1, kReplace = 2, kSceneReplace = 3 };
+
+// A USE inside an FDP that names a node DEF'd later in the same FDP (bifs.md §10.1): bound when
+// the FDP is complete.
+struct ForwardUse {
+  NodePtr owner;
+  std::size_t field;
+  std::optional<std::size_t> item;
+  std::uint32_t id;
+  std::uint64_t bit_position;
+};
+
+class FrameDecoder {
+ public:
+  FrameDecoder(const systems::od::BifsConfig& config, SceneGraph& graph, systems::ParseContext& context,
+               const TraceSink& trace, std::span<const std::uint8_t> bytes, std::uint64_t base)
+      : config_(config), graph_(graph), context_(context), trace_(trace), in_(bytes, base) {}
+
+  Result<void> frame() {
+    unsigned index = 0;
+    do {
+      M4F_TRY(command(index++));
+      if (in_.failed()) return truncated("command frame");
+    } while (read(1, "continue") != 0);
+    if (in_.failed()) return truncated("command frame");
+    return {};
+  }
+
+ private:
+  // ---- bits ----
+  std::uint64_t read(unsigned bits, std::string_view element, std::string_view detail = {}) {
+    const std::uint64_t position = in_.position();
+    const std::uint64_t value = in_.read(bits);
+    if (trace_ && !in_.failed()) trace_(TraceElement{position, bits, std::int64_t(value), element, detail});
+    return value;
+  }
+  Error error(Errc code, std::string message) const { return context_.error(code, in_.file_bit_offset(), std::move(message)); }
+  Error truncated(std::string_view what) const { return error(Errc::Truncated, fmt::format("the access unit ends inside {}", what)); }
+
+  std::uint32_t read_node_id(std::string_view element) { return std::uint32_t(read(config_.node_id_bits, element)) + 1; }
+
+  Result<std::string> read_name() {
+    std::string name;
+    const std::uint64_t position = in_.position();
+    while (true) {
+      const auto c = char(in_.read(8));
+      if (in_.failed()) return truncated("a DEF name");
+      if (c == '\0') break;
+      if (name.size() >= kMaxNameLength) return error(Errc::LimitExceeded, "DEF name longer than 4096 characters");
+      name.push_back(c);
+    }
+    if (trace_) {
+      trace_(TraceElement{position, unsigned(name.size() * 8), 0, "DEF", name});
+      trace_(TraceElement{position + name.size() * 8, 8, 0, "(name NUL)", {}});
+    }
+    return name;
+  }
+
+  // ---- commands ----
+  Result<void> command(unsigned index) {
+    ScopedPath path(context_, fmt::format("command[{}]", index));
+    const auto code = unsigned(read(2, "command"));
+    switch (code) {
+      case kSceneReplace: return scene_replace();
+      case kInsert: return insert();
+      case kDelete: return remove();
+      case kReplace: return replace();
+    }
+    return {};
+  }
+
+  Result<void> scene_replace() {
+    ScopedPath path(context_, "SceneReplace");
+    read(6, "reserved");
+    SceneContent content;
+    content.use_names = read(1, "useName") != 0;
+    use_names_ = content.use_names;
+    defs_ = &content.defs;
+    if (read(1, "moreProto") != 0) return error(Errc::Unsupported, "PROTO declarations are not decoded yet");
+    M4F_TRY_ASSIGN(content.root, node(ndt("SFTopNode"), {}));
+    if (read(1, "hasROUTEs") != 0) {
+      M4F_TRY(route_list(content.routes));
+    }
+    if (in_.failed()) return truncated("SceneReplace");
+    defs_ = &graph_.defs();
+    return graph_.replace_scene(std::move(content));
+  }
+
+  Result<void> route_list(std::vector<Route>& routes) {
+    if (read(1, "isList") != 0) {
+      do {
+        M4F_TRY_ASSIGN(auto route, read_route());
+        routes.push_back(std::move(route));
+      } while (read(1, "moreROUTEs") != 0 && !in_.failed());
+    } else {
+      const auto bits = unsigned(read(5, "nbBits"));
+      const auto count = read(bits, "count");
+      for (std::uint64_t i = 0; i < count && !in_.failed(); ++i) {
+        M4F_TRY_ASSIGN(auto route, read_route());
+        routes.push_back(std::move(route));
+      }
+    }
+    if (in_.failed()) return truncated("the ROUTE list");
+    return {};
+  }
+
+  Result<Route> read_route() {
+    ScopedPath path(context_, "ROUTE");
+    Route route;
+    if (read(1, "isDEF") != 0) {
+      route.id = std::uint32_t(read(config_.route_id_bits, "routeID")) + 1;
+      if (use_names_) {
+        M4F_TRY_ASSIGN(route.name, read_name());
+      }
+    }
+    M4F_TRY(route_ends(route));
+    return route;
+  }
+
+  Result<void> route_ends(Route& route) {
+    M4F_TRY_ASSIGN(route.from, defined(read_node_id("outNodeID")));
+    M4F_TRY_ASSIGN(const FieldSpec* out, field_of(*route.from, read(route.from->spec().out_bits, "outField"), &NodeSpec::field_by_out, "OUT"));
+    route.from_field = out->all_id;
+    M4F_TRY_ASSIGN(route.to, defined(read_node_id("inNodeID")));
+    M4F_TRY_ASSIGN(const FieldSpec* target, field_of(*route.to, read(route.to->spec().in_bits, "inField"), &NodeSpec::field_by_in, "IN"));
+    route.to_field = target->all_id;
+    if (in_.failed()) return truncated("a ROUTE");
+    return {};
+  }
+
+  Result<NodePtr> defined(std::uint32_t id) {
+    if (in_.failed()) return truncated("a node ID");
+    NodePtr found = defs_->find_by_id(id);
+    if (!found) return error(Errc::Invalid, fmt::format("node ID {} is not defined", id));
+    if (found->is_proto_instance()) return error(Errc::Unsupported, "commands on PROTO instances are not decoded yet");
+    return found;
+  }
+
+  Result<const FieldSpec*> field_of(const Node& node, std::uint64_t id, const FieldSpec* (NodeSpec::*lookup)(std::uint16_t) const,
+                                    const char* mode) {
+    if (in_.failed()) return truncated("a field ID");
+    const FieldSpec* spec = (node.spec().*lookup)(std::uint16_t(id));
+    if (spec == nullptr) {
+      return error(Errc::Invalid, fmt::format("{} has no field with {} id {}", node.type_name(), mode, id));
+    }
+    return spec;
+  }
+
+  Result<MfPosition> position(unsigned index_bits) {
+    const auto kind = unsigned(read(2, "pos"));
+    switch (kind) {
+      case 0: return MfPosition::at(std::uint32_t(read(index_bits, "position")));
+      case 2: return MfPosition::begin();
+      case 3: return MfPosition::end();
+      default: return error(Errc::Invalid, "position code 1 is reserved");
+    }
+  }
+
+  Result<void> insert() {
+    ScopedPath path(context_, "Insert");
+    const auto type = unsigned(read(2, "type"));
+    if (type == 1) return error(Errc::Unsupported, "extended BIFS updates are not decoded yet");
+    if (type == 3) {
+      Route route;
+      if (read(1, "isDEF") != 0) {
+        route.id = std::uint32_t(read(config_.route_id_bits, "routeID")) + 1;
+        if (use_names_) {
+          M4F_TRY_ASSIGN(route.name, read_name());
+        }
+      }
+      M4F_TRY(route_ends(route));
+      return graph_.add_route(std::move(route));
+    }
+    M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
+    if (type == 0) {
+      const FieldSpec* children = target->spec().field_by_name("children");
+      if (children == nullptr || children->type != FieldType::MFNode) {
+        return error(Errc::Invalid, fmt::format("{} has no children field to insert into", target->type_name()));
+      }
+      M4F_TRY_ASSIGN(auto where, position(8));
+      M4F_TRY_ASSIGN(NodePtr child, node(children->ndt, {}));
+      return graph_.insert_value(*target, children->all_id, where, FieldValue(child));
+    }
+    M4F_TRY_ASSIGN(const FieldSpec* field, field_of(*target, read(target->spec().in_bits, "inID"), &NodeSpec::field_by_in, "IN"));
+    if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
+    M4F_TRY_ASSIGN(auto where, position(16));
+    M4F_TRY_ASSIGN(auto value, single_value(*target, *field, single_of(field->type)));
+    return graph_.insert_value(*target, field->all_id, where, std::move(value));
+  }
+
+  Result<void> remove() {
+    ScopedPath path(context_, "Delete");
+    const auto type = unsigned(read(2, "type"));
+    switch (type) {
+      case 0: {
+        const std::uint32_t id = read_node_id("nodeID");
+        if (in_.failed()) return truncated("NodeDelete");
+        return graph_.delete_node(id);
+      }
+      case 2: {
+        M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
+        M4F_TRY_ASSIGN(const FieldSpec* field, field_of(*target, read(target->spec().in_bits, "inID"), &NodeSpec::field_by_in, "IN"));
+        M4F_TRY_ASSIGN(auto where, position(16));
+        return graph_.remove_value(*target, field->all_id, where);
+      }
+      case 3: {
+        const auto id = std::uint32_t(read(config_.route_id_bits, "routeID")) + 1;
+        if (in_.failed()) return truncated("RouteDelete");
+        return graph_.delete_route(id);
+      }
+      default: return error(Errc::Invalid, "deletion type 1 is not defined");
+    }
+  }
+
+  Result<void> replace() {
+    ScopedPath path(context_, "Replace");
+    const auto type = unsigned(read(2, "type"));
+    if (type == 3) {
+      const auto id = std::uint32_t(read(config_.route_id_bits, "routeID")) + 1;
+      Route route;
+      M4F_TRY(route_ends(route));
+      return graph_.replace_route(id, route.from, route.from_field, route.to, route.to_field);
+    }
+    const std::uint32_t id = read_node_id("nodeID");
+    if (type == 0) {
+      if (in_.failed()) return truncated("NodeReplace");
+      NodePtr old_node = defs_->find_by_id(id);
+      if (!old_node) return error(Errc::Invalid, fmt::format("node ID {} is not defined", id));
+      M4F_TRY_ASSIGN(NodePtr replacement, node(ndt("SFWorldNode"), {}));
+      return graph_.replace_node(old_node, std::move(replacement));
+    }
+    M4F_TRY_ASSIGN(NodePtr target, defined(id));
+    M4F_TRY_ASSIGN(const FieldSpec* field, field_of(*target, read(target->spec().in_bits, "inID"), &NodeSpec::field_by_in, "IN"));
+    if (type == 1) {
+      M4F_TRY_ASSIGN(auto value, field_value(*target, *field));
+      return graph_.set_field(*target, field->all_id, std::move(value));
+    }
+    if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
+    M4F_TRY_ASSIGN(auto where, position(16));
+    M4F_TRY_ASSIGN(auto value, single_value(*target, *field, single_of(field->type)));
+    return graph_.replace_value(*target, field->all_id, where, std::move(value));
+  }
+
+  // ---- nodes ----
+  static NdtTag ndt(std::string_view name) {
+    const auto tag = ndt_by_name(name);
+    return tag ? *tag : kNoNdt;
+  }
+
+  struct NodeSlot {
+    NodePtr owner;  // where a forward USE would be bound
+    std::size_t field = 0;
+    std::optional<std::size_t> item;
+    bool skip_ndt_check = false;
+  };
+
+  Result<NodePtr> node(NdtTag context_ndt, const NodeSlot& slot) {
+    if (depth_ >= context_.limits().max_node_depth) {
+      return error(Errc::LimitExceeded, fmt::format("nodes nested deeper than {}", context_.limits().max_node_depth));
+    }
+    if (read(1, "USE") != 0) {
+      const auto raw = std::uint32_t(read(config_.node_id_bits, "nodeID"));
+      if (in_.failed()) return truncated("a USE");
+      if (config_.node_id_bits > 0 && raw == (1u << config_.node_id_bits) - 1u) return NodePtr();  // NULL (GPAC)
+      const std::uint32_t id = raw + 1;
+      NodePtr used = defs_->find_by_id(id);
+      if (!used) {
+        if (fdp_depth_ > 0 && slot.owner) {
+          forward_uses_.push_back(ForwardUse{slot.owner, slot.field, slot.item, id, in_.file_bit_offset()});
+          return NodePtr();
+        }
+        return error(Errc::Invalid, fmt::format("USE of node ID {}, which is not defined", id));
+      }
+      if (!slot.skip_ndt_check && !used->is_proto_instance() && !node_in_ndt(used->tag(), context_ndt)) {
+        return error(Errc::Invalid, fmt::format("USE of {} (ID {}) where {} is expected", used->type_name(), id, ndt_name(context_ndt)));
+      }
+      return used;
+    }
+    M4F_TRY_ASSIGN(NodeTag tag, node_type(context_ndt));
+    const NodeSpec& spec = bifs::node(tag);
+    ScopedPath path(context_, std::string(spec.name));
+    M4F_TRY_ASSIGN(NodePtr created, graph_.create_node(tag));
+    if (read(1, "DEF") != 0) {
+      const std::uint32_t id = read_node_id("NodeID");
+      std::string name;
+      if (use_names_) {
+        M4F_TRY_ASSIGN(name, read_name());
+      }
+      if (in_.failed()) return truncated("a DEF");
+      defs_->define(created, id, std::move(name));
+    }
+    if (spec.script_coding) return error(Errc::Unsupported, "Script field coding is not decoded yet");
+    const bool is_fdp = spec.name == "FDP";
+    fdp_depth_ += is_fdp ? 1 : 0;
+    ++depth_;
+    auto fields = node_fields(created);
+    --depth_;
+    fdp_depth_ -= is_fdp ? 1 : 0;
+    M4F_TRY(fields);
+    if (is_fdp && fdp_depth_ == 0) M4F_TRY(bind_forward_uses());
+    return created;
+  }
+
+  Result<NodeTag> node_type(NdtTag context_ndt) {
+    for (unsigned version = 1; version <= kMaxBifsVersion; ++version) {
+      const NdtTable* table = ndt_table(context_ndt, version);
+      // An NDT with no node in a version is read on 0 bits, except in version 2, whose two
+      // reserved codes (escape, PROTO) always take 1 bit (GPAC's bit traces show it).
+      const unsigned bits = table != nullptr ? table->bits : version == kFirstVersionWithProtoCode ? 1 : 0;
+      const auto code = std::uint32_t(read(bits, "ndt"));
+      if (in_.failed()) return truncated("a node type");
+      if (code == 0) continue;  // escape to the next version
+      if (version == kFirstVersionWithProtoCode && code == 1) {
+        return error(Errc::Unsupported, "PROTO instances are not decoded yet");
+      }
+      const std::uint32_t index = table != nullptr ? code - table->reserved_codes : ~0u;
+      if (table == nullptr || index >= table->nodes.size()) {
+        return error(Errc::Invalid, fmt::format("node code {} is not in the version {} {} table", code, version, ndt_name(context_ndt)));
+      }
+      return table->nodes[index];
+    }
+    return error(Errc::Invalid, fmt::format("node type escapes past BIFS version {} in {}", kMaxBifsVersion, ndt_name(context_ndt)));
+  }
+
+  Result<void> node_fields(const NodePtr& target) {
+    const NodeSpec& spec = target->spec();
+    if (read(1, "isMask") != 0) {
+      for (std::uint16_t id = 0; id < spec.def_count; ++id) {
+        if (read(1, "Mask") == 0) continue;
+        M4F_TRY(decode_into(target, *spec.field_by_def(id)));
+      }
+    } else {
+      while (read(1, "end") == 0) {
+        if (in_.failed()) return truncated("a field list");
+        const auto id = read(spec.def_bits, "field");
+        M4F_TRY_ASSIGN(const FieldSpec* field, field_of(*target, id, &NodeSpec::field_by_def, "DEF"));
+        M4F_TRY(decode_into(target, *field));
+      }
+    }
+    if (in_.failed()) return truncated(fmt::format("{} fields", spec.name));
+    return {};
+  }
+
+  Result<void> decode_into(const NodePtr& target, const FieldSpec& field) {
+    ScopedPath path(context_, std::string(field.name));
+    M4F_TRY_ASSIGN(auto value, field_value_for(target, field));
+    auto stored = target->set(field.all_id, std::move(value));
+    if (!stored) return error(stored.error().code, stored.error().message);
+    return {};
+  }
+
+  Result<void> bind_forward_uses() {
+    for (auto& use : std::exchange(forward_uses_, {})) {
+      NodePtr found = defs_->find_by_id(use.id);
+      if (!found) {
+        return context_.error(Errc::Invalid, use.bit_position, fmt::format("USE of node ID {}, which the FDP never defines", use.id));
+      }
+      FieldValue value = use.owner->value(use.field);
+      if (use.item) std::get<std::vector<NodePtr>>(value)[*use.item] = found;
+      else value = found;
+      auto stored = use.owner->set(use.field, std::move(value));
+      if (!stored) return context_.error(stored.error().code, use.bit_position, stored.error().message);
+    }
+    return {};
+  }
+
+  // ---- fields ----
+  Result<FieldValue> field_value(Node& target, const FieldSpec& field) {
+    return field_value_impl(nullptr, target, field);
+  }
+  Result<FieldValue> field_value_for(const NodePtr& target, const FieldSpec& field) {
+    return field_value_impl(&target, *target, field);
+  }
+
+  Result<FieldValue> field_value_impl(const NodePtr* owner, Node& target, const FieldSpec& field) {
+    if (!is_multiple(field.type)) {
+      NodeSlot slot;
+      if (owner != nullptr) slot = NodeSlot{*owner, field.all_id, std::nullopt, field.name == "faceSceneGraphNode"};
+      return single_value_in(slot, target, field, field.type);
+    }
+    if (config_.version == 2 && config_.use_predictive_mf_field && read(1, "isPredictive") != 0) {
+      return error(Errc::Unsupported, "predictive MF field coding is not decoded yet");
+    }
+    if (read(1, "reserved") != 0) return error(Errc::Invalid, "the reserved bit of an MF field is set");
+    const FieldType item_type = single_of(field.type);
+    FieldValue values = empty_value(field.type);
+    const auto add = [&](std::size_t index) -> Result<void> {
+      if (index >= context_.limits().max_field_array_length) {
+        return error(Errc::LimitExceeded, "MF field longer than the limit");
+      }
+      ScopedPath item_path(context_, fmt::format("[{}]", index));
+      NodeSlot slot;
+      if (owner != nullptr) slot = NodeSlot{*owner, field.all_id, index, false};
+      M4F_TRY_ASSIGN(auto item, single_value_in(slot, target, field, item_type));
+      // A QuantizationParameter in a node list quantises the siblings after it (bifs.md §6.1).
+      if (const auto* child = std::get_if<NodePtr>(&item); child && *child && !(*child)->is_proto_instance() &&
+                                                           (*child)->type_name() == "QuantizationParameter") {
+        quantizer_active_ = true;
+      }
+      std::visit(
+          [&](auto& list) {
+            using List = std::decay_t<decltype(list)>;
+            if constexpr (is_mf_v<List>) list.push_back(std::get<typename List::value_type>(std::move(item)));
+          },
+          values);
+      return {};
+    };
+    const bool quantizer_before = quantizer_active_;
+    const auto restore = [&] { quantizer_active_ = quantizer_before; };
+    if (read(1, "isList") != 0) {
+      for (std::size_t index = 0; read(1, "end") == 0; ++index) {
+        if (in_.failed()) return truncated("an MF list");
+        M4F_TRY(add(index));
+      }
+    } else {
+      const auto bits = unsigned(read(5, "nbBits"));
+      const auto count = read(bits, "count");
+      if (in_.failed()) return truncated("an MF vector header");
+      if (count > in_.bits_left()) return error(Errc::Invalid, fmt::format("MF count {} exceeds the bits left", count));
+      for (std::size_t index = 0; index < count; ++index) M4F_TRY(add(index));
+    }
+    restore();
+    if (in_.failed()) return truncated("an MF field");
+    return values;
+  }
+
+  Result<FieldValue> single_value(Node& target, const FieldSpec& field, FieldType type) {
+    return single_value_in(NodeSlot{}, target, field, type);
+  }
+
+  Result<FieldValue> single_value_in(const NodeSlot& slot, Node& target, const FieldSpec& field, FieldType type) {
+    if (field.quant_category != 0 && quantizer_active_) {
+      return error(Errc::Unsupported, "quantized field coding is not decoded yet");
+    }
+    (void)target;
+    switch (type) {
+      case FieldType::SFBool: return FieldValue(read(1, "SFBool") != 0);
+      case FieldType::SFInt32: return FieldValue(std::int32_t(std::uint32_t(read(32, "SFInt32"))));
+      case FieldType::SFFloat: return FieldValue(read_float("SFFloat"));
+      case FieldType::SFTime: return FieldValue(std::bit_cast<double>(read(64, "SFTime")));
+      case FieldType::SFVec2f: {
+        Vec2f v;
+        v.x = read_float("SFVec2f");
+        v.y = read_float("SFVec2f");
+        return FieldValue(v);
+      }
+      case FieldType::SFVec3f: {
+        Vec3f v;
+        v.x = read_float("SFVec3f");
+        v.y = read_float("SFVec3f");
+        v.z = read_float("SFVec3f");
+        return FieldValue(v);
+      }
+      case FieldType::SFColor: {
+        Color c;
+        c.r = read_float("SFColor");
+        c.g = read_float("SFColor");
+        c.b = read_float("SFColor");
+        return FieldValue(c);
+      }
+      case FieldType::SFVec4f: {
+        Vec4f v;
+        v.x = read_float("SFVec4f");
+        v.y = read_float("SFVec4f");
+        v.z = read_float("SFVec4f");
+        v.w = read_float("SFVec4f");
+        return FieldValue(v);
+      }
+      case FieldType::SFRotation: {
+        Rotation r;
+        r.x = read_float("SFRotation");
+        r.y = read_float("SFRotation");
+        r.z = read_float("SFRotation");
+        r.angle = read_float("SFRotation");
+        return FieldValue(r);
+      }
+      case FieldType::SFString: {
+        M4F_TRY_ASSIGN(auto text, read_string());
+        return FieldValue(std::move(text));
+      }
+      case FieldType::SFUrl: {
+        Url url;
+        url.is_od = read(1, "isOD") != 0;
+        if (url.is_od) {
+          url.od_id = std::uint16_t(read(10, "ODID"));
+        } else {
+          M4F_TRY_ASSIGN(url.url, read_string());
+        }
+        return FieldValue(std::move(url));
+      }
+      case FieldType::SFImage: return read_image();
+      case FieldType::SFCommandBuffer: {
+        const auto bits = unsigned(read(5, "lenBits"));
+        const auto length = read(bits, "length");
+        if (length * 8 > in_.bits_left()) return truncated("an SFCommandBuffer");
+        CommandBuffer buffer;
+        buffer.bytes.resize(length);
+        in_.read_bytes(buffer.bytes);
+        return FieldValue(std::move(buffer));
+      }
+      case FieldType::SFNode: {
+        M4F_TRY_ASSIGN(NodePtr child, node(field.ndt, slot));
+        return FieldValue(std::move(child));
+      }
+      default:
+        return error(Errc::Unsupported, fmt::format("{} field coding is not decoded yet", field_type_name(type)));
+    }
+  }
+
+  float read_float(std::string_view element) {
+    return std::bit_cast<float>(std::uint32_t(read(32, element)));
+  }
+
+  Result<std::string> read_string() {
+    const auto bits = unsigned(read(5, "lenBits"));
+    const auto length = read(bits, "length");
+    if (in_.failed() || length * 8 > in_.bits_left()) return truncated("an SFString");
+    std::string text(length, '\0');
+    in_.read_bytes({reinterpret_cast<std::uint8_t*>(text.data()), text.size()});
+    return text;
+  }
+
+  Result<FieldValue> read_image() {
+    Image image;
+    image.width = std::uint16_t(read(12, "width"));
+    image.height = std::uint16_t(read(12, "height"));
+    image.components = std::uint8_t(read(2, "nbComp") + 1);
+    const std::uint64_t bytes = std::uint64_t(image.width) * image.height * image.components;
+    if (in_.failed() || bytes * 8 > in_.bits_left()) return truncated("an SFImage");
+    image.pixels.resize(bytes);
+    in_.read_bytes(image.pixels);
+    return FieldValue(std::move(image));
+  }
+
+  const systems::od::BifsConfig& config_;
+  SceneGraph& graph_;
+  systems::ParseContext& context_;
+  const TraceSink& trace_;
+  systems::BitReader in_;
+  DefTable* defs_ = &graph_.defs();
+  bool use_names_ = graph_.use_names();
+  bool quantizer_active_ = false;
+  std::uint32_t depth_ = 0;
+  std::uint32_t fdp_depth_ = 0;
+  std::vector<ForwardUse> forward_uses_;
+};
+
+}  // namespace
+
+Result<void> Decoder::decode_access_unit(std::span<const std::uint8_t> access_unit, std::uint32_t au_number,
+                                         std::uint64_t base_bit_offset) {
+  ScopedPath path(context_, fmt::format("BIFS AU {}", au_number));
+  FrameDecoder frame(config_, graph_, context_, trace_, access_unit, base_bit_offset);
+  return frame.frame();
+}
+
+}  // namespace m4f::bifs

@@ -1,0 +1,114 @@
+// The BIFS decoder on every scene of the corpus: each BIFS AU of each scene stream decodes
+// without error into a scene graph. Prints `corpus bifs decode: N passed, M failed`; the
+// failures are the parts of the decoder still to come (quantisation, PROTOs, Script, …) and are
+// listed with their first error.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+#include "bifs/decoder/decoder.hpp"
+#include "systems/demux/demuxer.hpp"
+#include "tests/support/corpus.hpp"
+
+namespace m4f::test {
+namespace {
+
+namespace fs = std::filesystem;
+namespace sys = m4f::systems;
+
+// Decodes every scene stream of `path` into `graph`; returns the first error, if any.
+std::optional<sys::Error> decode_scene_file(const fs::path& path, bifs::SceneGraph& graph) {
+  auto demuxer = sys::demux::Demuxer::open_file(path.string());
+  if (!demuxer) return demuxer.error();
+  sys::ParseContext context({}, sys::Strictness::Normal, path.string());
+  std::map<std::uint32_t, std::unique_ptr<bifs::Decoder>> decoders;
+  std::vector<std::uint32_t> scene_streams;
+  for (const auto& stream : demuxer->streams()) {
+    const auto& config = stream.esd.decoder_config;
+    if (config.stream_type != 0x03 || !config.decoder_specific_info) continue;
+    auto bifs_config = sys::od::parse_bifs_config(*config.decoder_specific_info, config.object_type_indication, context);
+    if (!bifs_config) return bifs_config.error();
+    if (!bifs_config->is_command_stream) continue;
+    decoders[stream.es_id] = std::make_unique<bifs::Decoder>(*bifs_config, graph, context);
+    scene_streams.push_back(stream.es_id);
+  }
+  demuxer->select(scene_streams);
+  sys::demux::AccessUnit unit;
+  std::map<std::uint32_t, std::uint32_t> counts;
+  while (true) {
+    auto more = demuxer->next(unit);
+    if (!more) return more.error();
+    if (!*more) break;
+    auto decoded = decoders.at(unit.es_id)->decode_access_unit(unit.bytes, ++counts[unit.es_id]);
+    if (!decoded) return decoded.error();
+  }
+  return std::nullopt;
+}
+
+TEST(CorpusBifs, FaceScenesDecode) {
+  M4F_REQUIRE_CORPUS(root);
+  for (const auto& entry : fs::directory_iterator(root / "bifs" / "face")) {
+    // Quantised fields are the decoder's next step (known-failures: face4_qp).
+    if (entry.path().filename() == "face4_qp") continue;
+    bifs::SceneGraph graph;
+    const auto failure = decode_scene_file(entry.path() / "scene.mp4", graph);
+    EXPECT_FALSE(failure.has_value()) << entry.path().filename() << ": " << failure->describe();
+  }
+}
+
+TEST(CorpusBifs, FaceOneThroughTheSceneGraph) {
+  M4F_REQUIRE_CORPUS(root);
+  bifs::SceneGraph graph;
+  const auto failure = decode_scene_file(root / "bifs/face/face1/scene.mp4", graph);
+  ASSERT_FALSE(failure.has_value()) << failure->describe();
+  const bifs::NodePtr face = graph.find_by_name("FACE1");
+  ASSERT_TRUE(face);
+  EXPECT_EQ(face->type_name(), "Face");
+  const bifs::NodePtr fap = graph.find_by_name("FAP1");
+  ASSERT_TRUE(fap);
+  EXPECT_EQ(*fap->get_if<std::int32_t>("open_jaw"), 100);
+  EXPECT_EQ(*fap->get_if<std::int32_t>("lower_t_midlip"), -20);
+  EXPECT_TRUE(bifs::is_unset_fap(*fap->get_if<std::int32_t>("raise_b_midlip")));
+  const auto* viseme = fap->get_if<bifs::NodePtr>("viseme");
+  ASSERT_TRUE(viseme && *viseme);
+  EXPECT_EQ(*(*viseme)->get_if<std::int32_t>("viseme_select1"), 3);
+  EXPECT_EQ(*(*viseme)->get_if<std::int32_t>("viseme_select2"), 7);
+  EXPECT_EQ(*(*viseme)->get_if<std::int32_t>("viseme_blend"), 32);
+  EXPECT_TRUE(*(*viseme)->get_if<bool>("viseme_def"));
+  const auto* expression = fap->get_if<bifs::NodePtr>("expression");
+  ASSERT_TRUE(expression && *expression);
+  EXPECT_EQ(*(*expression)->get_if<std::int32_t>("expression_select1"), 2);
+  EXPECT_EQ(*(*expression)->get_if<std::int32_t>("expression_intensity1"), 40);
+  EXPECT_EQ(*(*expression)->get_if<std::int32_t>("expression_select2"), 5);
+  EXPECT_EQ(*(*expression)->get_if<std::int32_t>("expression_intensity2"), 10);
+  EXPECT_TRUE(*(*expression)->get_if<bool>("init_face"));
+}
+
+TEST(CorpusBifs, EverySceneDecodes) {
+  M4F_REQUIRE_CORPUS(root);
+  unsigned passed = 0;
+  std::map<std::string, unsigned> reasons;
+  std::vector<std::string> failures;
+  for (const char* group : {"face", "testsuite"}) {
+    for (const auto& entry : fs::directory_iterator(root / "bifs" / group)) {
+      if (!fs::exists(entry.path() / "scene.mp4")) continue;
+      bifs::SceneGraph graph;
+      const auto failure = decode_scene_file(entry.path() / "scene.mp4", graph);
+      if (!failure) {
+        ++passed;
+        continue;
+      }
+      ++reasons[failure->message];
+      failures.push_back(std::string(group) + "/" + entry.path().filename().string() + ": " + failure->describe());
+    }
+  }
+  std::cout << "corpus bifs decode: " << passed << " passed, " << failures.size() << " failed\n";
+  for (const auto& [reason, count] : reasons) std::cout << "  " << count << " x " << reason << "\n";
+  RecordProperty("passed", int(passed));
+  RecordProperty("failed", int(failures.size()));
+}
+
+}  // namespace
+}  // namespace m4f::test
