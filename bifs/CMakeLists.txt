@@ -18,7 +18,9 @@ add_library(m4face_bifs STATIC
   tables/node_tables.cpp
   ${M4FACE_BIFS_TABLES_INC}
   scene/field_value.cpp scene/node.cpp scene/scene_graph.cpp scene/traverse.cpp
-  decoder/decoder.cpp)
+  decoder/decoder.cpp
+  quant/quantizer.cpp
+  text/bt_writer.cpp)
 add_library(m4face::bifs ALIAS m4face_bifs)
 set_target_properties(m4face_bifs PROPERTIES EXPORT_NAME bifs OUTPUT_NAME m4face_bifs
                       POSITION_INDEPENDENT_CODE ON)

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "bifs/quant/quantizer.hpp"
 #include "systems/core/bit_reader.hpp"
 
 namespace m4f::bifs {
@@ -292,6 +293,14 @@ class FrameDecoder {
         }
         return error(Errc::Invalid, fmt::format("USE of node ID {}, which is not defined", id));
       }
+      if (!used->is_proto_instance() && (used->type_name() == "Coordinate" || used->type_name() == "Coordinate2D")) {
+        const FieldValue& points = used->value(*used->field_index("point"));
+        const std::size_t count = std::visit([](const auto& v) -> std::size_t {
+          if constexpr (is_mf_v<std::decay_t<decltype(v)>>) return v.size();
+          else return 0;
+        }, points);
+        qstate_.on_coordinate_use(std::uint32_t(count), quant_.active() != nullptr);
+      }
       if (!slot.skip_ndt_check && !used->is_proto_instance() && !node_in_ndt(used->tag(), context_ndt)) {
         return error(Errc::Invalid, fmt::format("USE of {} (ID {}) where {} is expected", used->type_name(), id, ndt_name(context_ndt)));
       }
@@ -312,11 +321,14 @@ class FrameDecoder {
     }
     if (spec.script_coding) return error(Errc::Unsupported, "Script field coding is not decoded yet");
     const bool is_fdp = spec.name == "FDP";
+    const bool is_coordinate = spec.name == "Coordinate" || spec.name == "Coordinate2D";
+    const auto mark = qstate_.enter_node(is_coordinate, quant_.active() != nullptr);
     fdp_depth_ += is_fdp ? 1 : 0;
     ++depth_;
     auto fields = node_fields(created);
     --depth_;
     fdp_depth_ -= is_fdp ? 1 : 0;
+    qstate_.leave_node(mark, quant_.active() != nullptr);
     M4F_TRY(fields);
     if (is_fdp && fdp_depth_ == 0) M4F_TRY(bind_forward_uses());
     return created;
@@ -416,8 +428,9 @@ class FrameDecoder {
       // A QuantizationParameter in a node list quantises the siblings after it (bifs.md §6.1).
       if (const auto* child = std::get_if<NodePtr>(&item); child && *child && !(*child)->is_proto_instance() &&
                                                            (*child)->type_name() == "QuantizationParameter") {
-        quantizer_active_ = true;
+        quant_.on_node_decoded_in_list(QuantizationParameters::from_node(**child));
       }
+      if (item_type == FieldType::SFNode) quant_.on_sibling_done();
       std::visit(
           [&](auto& list) {
             using List = std::decay_t<decltype(list)>;
@@ -426,21 +439,28 @@ class FrameDecoder {
           values);
       return {};
     };
-    const bool quantizer_before = quantizer_active_;
-    const auto restore = [&] { quantizer_active_ = quantizer_before; };
-    if (read(1, "isList") != 0) {
+    const bool is_list = read(1, "isList") != 0;
+    std::optional<QuantizerStack::ListScope> node_list;
+    if (item_type == FieldType::SFNode) {
+      node_list.emplace(quant_, is_list ? QuantizerStack::ListCoding::List : QuantizerStack::ListCoding::Vector);
+    }
+    std::size_t items = 0;
+    if (is_list) {
       for (std::size_t index = 0; read(1, "end") == 0; ++index) {
         if (in_.failed()) return truncated("an MF list");
         M4F_TRY(add(index));
+        items = index + 1;
       }
     } else {
       const auto bits = unsigned(read(5, "nbBits"));
       const auto count = read(bits, "count");
       if (in_.failed()) return truncated("an MF vector header");
       if (count > in_.bits_left()) return error(Errc::Invalid, fmt::format("MF count {} exceeds the bits left", count));
+      qstate_.on_mf_count(std::uint32_t(count), quant_.active() != nullptr);
       for (std::size_t index = 0; index < count; ++index) M4F_TRY(add(index));
+      items = count;
     }
-    restore();
+    if (is_list) qstate_.on_mf_count(std::uint32_t(items), quant_.active() != nullptr);
     if (in_.failed()) return truncated("an MF field");
     return values;
   }
@@ -450,10 +470,16 @@ class FrameDecoder {
   }
 
   Result<FieldValue> single_value_in(const NodeSlot& slot, Node& target, const FieldSpec& field, FieldType type) {
-    if (field.quant_category != 0 && quantizer_active_) {
-      return error(Errc::Unsupported, "quantized field coding is not decoded yet");
-    }
     (void)target;
+    const QuantizationParameters* qp = quant_.active();
+    if (qp != nullptr && type != FieldType::SFNode && is_quantized(QuantField::of(field), type, *qp)) {
+      const std::uint64_t position = in_.position();
+      auto value = decode_quantized(in_, field, type, *qp, qstate_, options_);
+      if (!value) return error(value.error().code, value.error().message);
+      if (trace_) trace_(TraceElement{position, unsigned(in_.position() - position), 0, "quantized", field.name});
+      return std::move(*value);
+    }
+    float_qp_ = qp;
     switch (type) {
       case FieldType::SFBool: return FieldValue(read(1, "SFBool") != 0);
       case FieldType::SFInt32: return FieldValue(std::int32_t(std::uint32_t(read(32, "SFInt32"))));
@@ -528,8 +554,20 @@ class FrameDecoder {
     }
   }
 
+  // A float component coded natively: 32-bit IEEE, or the efficient form when the active QP
+  // asks for it (bifs.md §5.2). A bad efficient float sets the reader's error flag.
   float read_float(std::string_view element) {
-    return std::bit_cast<float>(std::uint32_t(read(32, element)));
+    if (float_qp_ == nullptr || !float_qp_->use_efficient_coding) {
+      return std::bit_cast<float>(std::uint32_t(read(32, element)));
+    }
+    const std::uint64_t position = in_.position();
+    auto value = read_sffloat(in_, float_qp_);
+    if (!value) {
+      in_.seek(in_.data().size() * 8 + 1);
+      return 0;
+    }
+    if (trace_) trace_(TraceElement{position, unsigned(in_.position() - position), 0, element, "efficient"});
+    return *value;
   }
 
   Result<std::string> read_string() {
@@ -560,7 +598,10 @@ class FrameDecoder {
   systems::BitReader in_;
   DefTable* defs_ = &graph_.defs();
   bool use_names_ = graph_.use_names();
-  bool quantizer_active_ = false;
+  QuantizerStack quant_;
+  QuantState qstate_;
+  QuantOptions options_;
+  const QuantizationParameters* float_qp_ = nullptr;  // the QP of the value being read
   std::uint32_t depth_ = 0;
   std::uint32_t fdp_depth_ = 0;
   std::vector<ForwardUse> forward_uses_;

@@ -202,7 +202,15 @@ Result<void> SceneGraph::set_field(Node& node, std::size_t field, FieldValue val
     return make_error(Errc::LimitExceeded, fmt::format("{} would hold more than {} values", field_label(node, field),
                                                        limits_.max_field_array_length));
   node.store(field, std::move(value), &SceneGraph::notify_sink, this);
+  forget_event(node, field);
   return {};
+}
+
+// An eventIn value is an event, not state: observers see it while they are notified, then it is
+// dropped, so that it never holds nodes (which could otherwise form a reference cycle).
+void SceneGraph::forget_event(Node& node, std::size_t field) {
+  const FieldInfo info = node.field_info(field);
+  if (info.event == EventKind::EventIn) node.slot(field) = empty_value(info.type);
 }
 
 Result<void> SceneGraph::set_field(Node& node, std::string_view field, FieldValue value) {
@@ -226,11 +234,13 @@ Result<void> SceneGraph::edit_mf(Node& node, std::size_t field, Edit&& edit) {
   if (!node.is_proto_instance()) {
     M4F_TRY(std::visit(edit, node.slot(field)));
     notify(node, field);
+    forget_event(node, field);
     return {};
   }
   FieldValue copy = node.value(field);
   M4F_TRY(std::visit(edit, copy));
   node.store(field, std::move(copy), &SceneGraph::notify_sink, this);
+  forget_event(node, field);
   return {};
 }
 

@@ -152,6 +152,7 @@ class SceneGraph {
   void substitute(const NodePtr& old_node, const NodePtr& replacement, bool erase_from_lists);
   void drop_routes_of(const Node* node);
   void notify(Node& node, std::size_t field);
+  static void forget_event(Node& node, std::size_t field);
   static void notify_sink(void* graph, Node& node, std::size_t field);
 
   systems::Limits limits_;

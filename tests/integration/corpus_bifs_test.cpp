@@ -50,8 +50,6 @@ std::optional<sys::Error> decode_scene_file(const fs::path& path, bifs::SceneGra
 TEST(CorpusBifs, FaceScenesDecode) {
   M4F_REQUIRE_CORPUS(root);
   for (const auto& entry : fs::directory_iterator(root / "bifs" / "face")) {
-    // Quantised fields are the decoder's next step (known-failures: face4_qp).
-    if (entry.path().filename() == "face4_qp") continue;
     bifs::SceneGraph graph;
     const auto failure = decode_scene_file(entry.path() / "scene.mp4", graph);
     EXPECT_FALSE(failure.has_value()) << entry.path().filename() << ": " << failure->describe();
@@ -84,6 +82,38 @@ TEST(CorpusBifs, FaceOneThroughTheSceneGraph) {
   EXPECT_EQ(*(*expression)->get_if<std::int32_t>("expression_select2"), 5);
   EXPECT_EQ(*(*expression)->get_if<std::int32_t>("expression_intensity2"), 10);
   EXPECT_TRUE(*(*expression)->get_if<bool>("init_face"));
+}
+
+// face4_qp: category-13 integers and 3-D positions under a QuantizationParameter, FDP with a
+// USE of a node its faceSceneGraph defines (bifs.md §10.1, §10.3).
+TEST(CorpusBifs, QuantisedFaceNodesThroughTheSceneGraph) {
+  M4F_REQUIRE_CORPUS(root);
+  bifs::SceneGraph graph;
+  const auto failure = decode_scene_file(root / "bifs/face/face4_qp/scene.mp4", graph);
+  ASSERT_FALSE(failure.has_value()) << failure->describe();
+  const auto faces = graph.find_all(bifs::node_by_name("Face")->tag);
+  ASSERT_EQ(faces.size(), 1u);
+  const auto& fit = *faces[0]->get_if<bifs::NodePtr>("fit");
+  ASSERT_TRUE(fit);
+  EXPECT_EQ(*fit->get_if<std::vector<std::int32_t>>("FAPs"), (std::vector<std::int32_t>{3, 4, -1, 5}));
+  EXPECT_EQ(*fit->get_if<std::vector<std::int32_t>>("numeratorImpulse"), (std::vector<std::int32_t>{0, 1023}));
+  EXPECT_EQ(*fit->get_if<std::vector<float>>("denominatorCoefs"), (std::vector<float>{2.0f, 1.5f}));
+  const auto& fdp = *faces[0]->get_if<bifs::NodePtr>("fdp");
+  ASSERT_TRUE(fdp);
+  const auto& tables = *fdp->get_if<std::vector<bifs::NodePtr>>("faceDefTables");
+  ASSERT_EQ(tables.size(), 1u);
+  EXPECT_EQ(*tables[0]->get_if<std::int32_t>("fapID"), 3);
+  EXPECT_EQ(*tables[0]->get_if<std::int32_t>("highLevelSelect"), 2);
+  const auto& transforms = *tables[0]->get_if<std::vector<bifs::NodePtr>>("faceDefTransform");
+  ASSERT_EQ(transforms.size(), 1u);
+  const auto& target = *transforms[0]->get_if<bifs::NodePtr>("faceSceneGraphNode");
+  ASSERT_TRUE(target);
+  EXPECT_EQ(target->name(), "JAW");
+  const auto& coordinate = *fdp->get_if<bifs::NodePtr>("featurePointsCoord");
+  const auto& points = *coordinate->get_if<std::vector<bifs::Vec3f>>("point");
+  ASSERT_EQ(points.size(), 3u);
+  EXPECT_NEAR(points[2].x, -0.5f, 4.0f / 4095);  // 12 bits over [-2, 2]
+  EXPECT_NEAR(points[2].z, 1.25f, 4.0f / 4095);
 }
 
 TEST(CorpusBifs, EverySceneDecodes) {

@@ -14,3 +14,9 @@ target_link_libraries(bifs_scene_tests PRIVATE m4face::bifs)
 
 m4face_add_test(bifs_decoder_tests ../bifs_decoder_test.cpp)
 target_link_libraries(bifs_decoder_tests PRIVATE m4face::bifs)
+
+m4face_add_test(bifs_quant_tests ../bifs_quant_test.cpp)
+target_link_libraries(bifs_quant_tests PRIVATE m4face::bifs)
+
+m4face_add_test(bt_writer_tests ../bt_writer_test.cpp)
+target_link_libraries(bt_writer_tests PRIVATE m4face::bifs)
