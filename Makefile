@@ -32,6 +32,7 @@ build: deps
 
 demo: build
 	$(M4FACE) info $(BUILD)/samples/face_demo.mp4
+	$(M4FACE) scene $(BUILD)/samples/face_demo.mp4
 
 test: build
 	ctest --preset release -j $(JOBS)

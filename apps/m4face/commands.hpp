@@ -10,5 +10,6 @@ namespace m4f::app {
 using Runner = std::function<int()>;
 
 Runner add_info_command(CLI::App& app);
+Runner add_scene_command(CLI::App& app);
 
 }  // namespace m4f::app

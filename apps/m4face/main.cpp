@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
     runners[sub] = adder(*sub);
   };
   add(&m4f::app::add_info_command, "info", "Show the systems layer of an MPEG-4 file: IOD, streams, OD commands");
+  add(&m4f::app::add_scene_command, "scene", "Decode the BIFS scene of an MPEG-4 file (BT or JSON)");
   CLI11_PARSE(app, argc, argv);
   for (auto& [sub, run] : runners) {
     if (sub->parsed()) return run();

@@ -35,8 +35,14 @@ struct ForwardUse {
 class FrameDecoder {
  public:
   FrameDecoder(const systems::od::BifsConfig& config, SceneGraph& graph, systems::ParseContext& context,
-               const TraceSink& trace, std::span<const std::uint8_t> bytes, std::uint64_t base)
-      : config_(config), graph_(graph), context_(context), trace_(trace), in_(bytes, base) {}
+               const TraceSink& trace, CommandSink* sink, std::span<const std::uint8_t> bytes, std::uint64_t base)
+      : config_(config), graph_(graph), context_(context), trace_(trace), sink_(sink), in_(bytes, base) {}
+
+  // Commands are told to the sink only, not applied; node IDs resolve in `defs`.
+  void dry_run(DefTable& defs) {
+    apply_ = false;
+    defs_ = &defs;
+  }
 
   Result<void> frame() {
     unsigned index = 0;
@@ -105,6 +111,8 @@ class FrameDecoder {
     }
     if (in_.failed()) return truncated("SceneReplace");
     defs_ = &graph_.defs();
+    if (sink_ != nullptr) sink_->scene_replace(content);
+    if (!apply_) return {};
     return graph_.replace_scene(std::move(content));
   }
 
@@ -191,6 +199,8 @@ class FrameDecoder {
         }
       }
       M4F_TRY(route_ends(route));
+      if (sink_ != nullptr) sink_->route_insert(route);
+      if (!apply_) return {};
       return graph_.add_route(std::move(route));
     }
     M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
@@ -201,12 +211,16 @@ class FrameDecoder {
       }
       M4F_TRY_ASSIGN(auto where, position(8));
       M4F_TRY_ASSIGN(NodePtr child, node(children->ndt, {}));
+      if (sink_ != nullptr) sink_->node_insert(*target, where, child);
+      if (!apply_) return {};
       return graph_.insert_value(*target, children->all_id, where, FieldValue(child));
     }
     M4F_TRY_ASSIGN(const FieldSpec* field, field_of(*target, read(target->spec().in_bits, "inID"), &NodeSpec::field_by_in, "IN"));
     if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
     M4F_TRY_ASSIGN(auto where, position(16));
     M4F_TRY_ASSIGN(auto value, single_value(*target, *field, single_of(field->type)));
+    if (sink_ != nullptr) sink_->indexed_insert(*target, field->all_id, where, value);
+    if (!apply_) return {};
     return graph_.insert_value(*target, field->all_id, where, std::move(value));
   }
 
@@ -215,19 +229,24 @@ class FrameDecoder {
     const auto type = unsigned(read(2, "type"));
     switch (type) {
       case 0: {
-        const std::uint32_t id = read_node_id("nodeID");
-        if (in_.failed()) return truncated("NodeDelete");
-        return graph_.delete_node(id);
+        M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
+        if (sink_ != nullptr) sink_->node_delete(*target);
+        if (apply_) graph_.delete_node(target);
+        return {};
       }
       case 2: {
         M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
         M4F_TRY_ASSIGN(const FieldSpec* field, field_of(*target, read(target->spec().in_bits, "inID"), &NodeSpec::field_by_in, "IN"));
         M4F_TRY_ASSIGN(auto where, position(16));
+        if (sink_ != nullptr) sink_->indexed_delete(*target, field->all_id, where);
+        if (!apply_) return {};
         return graph_.remove_value(*target, field->all_id, where);
       }
       case 3: {
         const auto id = std::uint32_t(read(config_.route_id_bits, "routeID")) + 1;
         if (in_.failed()) return truncated("RouteDelete");
+        if (sink_ != nullptr) sink_->route_delete(id);
+        if (!apply_) return {};
         return graph_.delete_route(id);
       }
       default: return error(Errc::Invalid, "deletion type 1 is not defined");
@@ -241,6 +260,12 @@ class FrameDecoder {
       const auto id = std::uint32_t(read(config_.route_id_bits, "routeID")) + 1;
       Route route;
       M4F_TRY(route_ends(route));
+      if (sink_ != nullptr) {
+        route.id = id;
+        if (const Route* old = graph_.find_route(id)) route.name = old->name;
+        sink_->route_replace(route);
+      }
+      if (!apply_) return {};
       return graph_.replace_route(id, route.from, route.from_field, route.to, route.to_field);
     }
     const std::uint32_t id = read_node_id("nodeID");
@@ -249,17 +274,23 @@ class FrameDecoder {
       NodePtr old_node = defs_->find_by_id(id);
       if (!old_node) return error(Errc::Invalid, fmt::format("node ID {} is not defined", id));
       M4F_TRY_ASSIGN(NodePtr replacement, node(ndt("SFWorldNode"), {}));
+      if (sink_ != nullptr) sink_->node_replace(*old_node, replacement);
+      if (!apply_) return {};
       return graph_.replace_node(old_node, std::move(replacement));
     }
     M4F_TRY_ASSIGN(NodePtr target, defined(id));
     M4F_TRY_ASSIGN(const FieldSpec* field, field_of(*target, read(target->spec().in_bits, "inID"), &NodeSpec::field_by_in, "IN"));
     if (type == 1) {
       M4F_TRY_ASSIGN(auto value, field_value(*target, *field));
+      if (sink_ != nullptr) sink_->field_replace(*target, field->all_id, value);
+      if (!apply_) return {};
       return graph_.set_field(*target, field->all_id, std::move(value));
     }
     if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
     M4F_TRY_ASSIGN(auto where, position(16));
     M4F_TRY_ASSIGN(auto value, single_value(*target, *field, single_of(field->type)));
+    if (sink_ != nullptr) sink_->indexed_replace(*target, field->all_id, where, value);
+    if (!apply_) return {};
     return graph_.replace_value(*target, field->all_id, where, std::move(value));
   }
 
@@ -595,6 +626,8 @@ class FrameDecoder {
   SceneGraph& graph_;
   systems::ParseContext& context_;
   const TraceSink& trace_;
+  CommandSink* sink_;
+  bool apply_ = true;
   systems::BitReader in_;
   DefTable* defs_ = &graph_.defs();
   bool use_names_ = graph_.use_names();
@@ -609,10 +642,17 @@ class FrameDecoder {
 
 }  // namespace
 
+Result<void> Decoder::describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs, CommandSink& sink) {
+  ScopedPath path(context_, "SFCommandBuffer");
+  FrameDecoder frame(config_, graph_, context_, trace_, &sink, buffer, 0);
+  frame.dry_run(defs);
+  return frame.frame();
+}
+
 Result<void> Decoder::decode_access_unit(std::span<const std::uint8_t> access_unit, std::uint32_t au_number,
                                          std::uint64_t base_bit_offset) {
   ScopedPath path(context_, fmt::format("BIFS AU {}", au_number));
-  FrameDecoder frame(config_, graph_, context_, trace_, access_unit, base_bit_offset);
+  FrameDecoder frame(config_, graph_, context_, trace_, sink_, access_unit, base_bit_offset);
   return frame.frame();
 }
 

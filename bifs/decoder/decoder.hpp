@@ -24,17 +24,41 @@ struct TraceElement {
 };
 using TraceSink = std::function<void(const TraceElement&)>;
 
+// Told of each command once its operands are decoded and before it is applied, for dumps of
+// the command stream (`m4face scene --commands`). Nodes are live: a sink must not keep them
+// past the call unless it holds a NodePtr. Field numbers are ALL ids.
+class CommandSink {
+ public:
+  virtual ~CommandSink() = default;
+  virtual void scene_replace(const SceneContent& content) = 0;
+  virtual void node_insert(const Node& parent, MfPosition position, const NodePtr& node) = 0;
+  virtual void indexed_insert(const Node& target, std::size_t field, MfPosition position, const FieldValue& value) = 0;
+  virtual void route_insert(const Route& route) = 0;
+  virtual void node_delete(const Node& target) = 0;
+  virtual void indexed_delete(const Node& target, std::size_t field, MfPosition position) = 0;
+  virtual void route_delete(std::uint32_t id) = 0;
+  virtual void node_replace(const Node& target, const NodePtr& node) = 0;
+  virtual void field_replace(const Node& target, std::size_t field, const FieldValue& value) = 0;
+  virtual void indexed_replace(const Node& target, std::size_t field, MfPosition position, const FieldValue& value) = 0;
+  virtual void route_replace(const Route& route) = 0;
+};
+
 class Decoder {
  public:
   Decoder(systems::od::BifsConfig config, SceneGraph& graph, systems::ParseContext& context)
       : config_(std::move(config)), graph_(graph), context_(context) {}
 
   void set_trace(TraceSink sink) { trace_ = std::move(sink); }
+  void set_command_sink(CommandSink* sink) { sink_ = sink; }
 
   // Decodes one access unit (a command frame) and applies its commands in order. On error the
   // commands before the failing one stay applied.
   systems::Result<void> decode_access_unit(std::span<const std::uint8_t> access_unit, std::uint32_t au_number,
                                            std::uint64_t base_bit_offset = 0);
+
+  // Tells `sink` the commands of an SFCommandBuffer (Conditional.buffer) without applying them,
+  // resolving node IDs in `defs` (the DEF table of the scene the buffer belongs to).
+  systems::Result<void> describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs, CommandSink& sink);
 
   const systems::od::BifsConfig& config() const { return config_; }
 
@@ -43,6 +67,7 @@ class Decoder {
   SceneGraph& graph_;
   systems::ParseContext& context_;
   TraceSink trace_;
+  CommandSink* sink_ = nullptr;
 };
 
 }  // namespace m4f::bifs

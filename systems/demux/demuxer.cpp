@@ -70,7 +70,45 @@ void describe_entry_without_esds(const mp4::Movie& movie, const mp4::Track& trac
 
 }  // namespace
 
-od::EsDescriptor rebuild_es_descriptor(const mp4::Movie& movie, const mp4::Track& track) {
+namespace {
+
+// The OCR stream of a track as GPAC resolves it (isomedia GetESD): follow tref/sync while it
+// leads somewhere; a chain that ends without a sync reference, or loops back, falls back to the
+// movie's default clock, which is the first track resolved that way. A track whose clock is
+// itself has no OCR_ES_ID.
+std::optional<std::uint16_t> resolve_ocr(const mp4::Movie& movie, const mp4::Track& track, std::optional<std::uint32_t>& default_clock) {
+  const auto sync_of = [](const mp4::Track& t) -> const std::vector<std::uint32_t>* {
+    const auto* sync = t.reference(fourcc("sync"));
+    return sync != nullptr && !sync->track_ids.empty() ? &sync->track_ids : nullptr;
+  };
+  std::optional<std::uint32_t> ocr;
+  if (const auto* sync = sync_of(track)) {
+    ocr = sync->front();
+    const mp4::Track* clock = movie.track_by_id(*ocr);
+    for (std::size_t steps = 0; clock != nullptr && steps <= movie.tracks.size(); ++steps) {
+      const auto* next = sync_of(*clock);
+      if (next == nullptr) {
+        clock = nullptr;
+        break;
+      }
+      if (next->front() == 0 || next->front() == clock->track_id) break;  // an explicit clock
+      if (clock->track_id == track.track_id) {  // a loop
+        clock = nullptr;
+        break;
+      }
+      clock = movie.track_by_id(next->front());
+    }
+    if (clock != nullptr) return std::uint16_t(*ocr);
+  }
+  if (!default_clock) default_clock = ocr ? *ocr : track.track_id;
+  if (*default_clock == track.track_id) return std::nullopt;
+  return std::uint16_t(*default_clock);
+}
+
+}  // namespace
+
+od::EsDescriptor rebuild_es_descriptor(const mp4::Movie& movie, const mp4::Track& track,
+                                       std::optional<std::uint32_t>& default_clock) {
   od::EsDescriptor esd;
   if (const auto* entry = track.first_entry()) {
     if (entry->esd) esd = *entry->esd;
@@ -80,9 +118,7 @@ od::EsDescriptor rebuild_es_descriptor(const mp4::Movie& movie, const mp4::Track
   if (const auto* dpnd = track.reference(fourcc("dpnd")); dpnd != nullptr && !dpnd->track_ids.empty()) {
     esd.depends_on_es_id = std::uint16_t(dpnd->track_ids.front());
   }
-  if (const auto* sync = track.reference(fourcc("sync")); sync != nullptr && !sync->track_ids.empty()) {
-    esd.ocr_es_id = std::uint16_t(sync->track_ids.front());
-  }
+  esd.ocr_es_id = resolve_ocr(movie, track, default_clock);
   if (esd.sl_config.predefined == 2) {
     od::SlConfig sl = od::SlConfig::from_predefined(0);
     sl.use_access_unit_start = true;
@@ -108,12 +144,17 @@ Result<Demuxer> Demuxer::open(mp4::Mp4Reader reader) {
   const mp4::Movie& movie = demuxer.reader_.movie();
   std::vector<std::uint32_t> root;
   if (movie.iod) root = movie.iod->es_id_incs;
+  // The root OD's tracks are resolved first, so the default clock is theirs (as in GPAC).
+  std::optional<std::uint32_t> default_clock;
+  for (auto track_id : root) {
+    if (const mp4::Track* track = movie.track_by_id(track_id)) (void)resolve_ocr(movie, *track, default_clock);
+  }
   for (std::size_t i = 0; i < movie.tracks.size(); ++i) {
     const mp4::Track& track = movie.tracks[i];
     StreamInfo stream;
     stream.es_id = track.track_id;
     stream.track_index = i;
-    stream.esd = rebuild_es_descriptor(movie, track);
+    stream.esd = rebuild_es_descriptor(movie, track, default_clock);
     stream.in_root_od = std::find(root.begin(), root.end(), track.track_id) != root.end();
     demuxer.streams_.push_back(std::move(stream));
     Lane lane;

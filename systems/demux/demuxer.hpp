@@ -77,10 +77,12 @@ class Demuxer {
 };
 
 // A 14496-1 ES_Descriptor for a track, as GPAC rebuilds it on reading (systems.md §7):
-// ES_ID = track_ID, dependsOn from tref/dpnd, OCR_ES_ID from tref/sync, SL predefined 2
+// ES_ID = track_ID, dependsOn from tref/dpnd, OCR_ES_ID from tref/sync or else the movie's
+// default clock (`default_clock`: the first track so resolved; see resolve_ocr), SL predefined 2
 // expanded (AU start/end and timestamps at the media timescale; useRandomAccessPointFlag when
 // stss lists a sample, hasRandomAccessUnitsOnlyFlag when there is no stss), and, for entries
 // without esds, the configuration of avcC/hvcC/btrt or a 3GPP TextConfig.
-od::EsDescriptor rebuild_es_descriptor(const mp4::Movie& movie, const mp4::Track& track);
+od::EsDescriptor rebuild_es_descriptor(const mp4::Movie& movie, const mp4::Track& track,
+                                       std::optional<std::uint32_t>& default_clock);
 
 }  // namespace m4f::systems::demux

@@ -1,0 +1,150 @@
+#include "apps/m4face/descriptor_bt.hpp"
+
+#include <fmt/format.h>
+
+#include "systems/od/bifs_config.hpp"
+#include "systems/core/parse_context.hpp"
+
+namespace m4f::app {
+namespace od = systems::od;
+namespace {
+
+class Lines {
+ public:
+  explicit Lines(int indent) : indent_(indent) {}
+  void line(const std::string& text) { out_ += std::string(std::size_t(indent_), ' ') + text + "\n"; }
+  void number(const char* name, std::uint64_t value) {
+    if (value != 0) line(fmt::format("{} {}", name, value));
+  }
+  void flag(const char* name, bool value) {
+    if (value) line(fmt::format("{} true", name));
+  }
+  void open(const std::string& text) { line(text); ++indent_; }
+  void close(const char* text) { --indent_; line(text); }
+  int indent() const { return indent_; }
+  std::string take() { return std::move(out_); }
+  void append(const std::string& text) { out_ += text; }
+
+ private:
+  int indent_;
+  std::string out_;
+};
+
+void bifs_config(Lines& out, const std::vector<std::uint8_t>& bytes, std::uint8_t oti) {
+  systems::ParseContext context;
+  auto config = od::parse_bifs_config(bytes, oti, context);
+  if (!config) return;
+  out.open(oti == 0x01 ? "decSpecificInfo BIFSConfig {" : "decSpecificInfo BIFSv2Config {");
+  out.number("nodeIDbits", config->node_id_bits);
+  out.number("routeIDbits", config->route_id_bits);
+  out.number("protoIDbits", config->proto_id_bits);
+  out.flag("isCommandStream", config->is_command_stream);
+  out.flag("pixelMetric", config->pixel_metric);
+  if (config->has_size) {
+    out.number("pixelWidth", config->pixel_width);
+    out.number("pixelHeight", config->pixel_height);
+  }
+  out.close("}");
+}
+
+void es_descriptor(Lines& out, const od::EsDescriptor& esd, const std::string& mux_file) {
+  out.open("ES_Descriptor {");
+  out.line(fmt::format("ES_ID {}", esd.es_id));
+  if (esd.ocr_es_id) out.line(fmt::format("OCR_ES_ID {}", *esd.ocr_es_id));
+  if (esd.depends_on_es_id) out.line(fmt::format("dependsOn_ES_ID {}", *esd.depends_on_es_id));
+  const od::DecoderConfig& dc = esd.decoder_config;
+  out.open("decConfigDescr DecoderConfigDescriptor {");
+  out.line(fmt::format("objectTypeIndication {}", dc.object_type_indication));
+  out.number("streamType", dc.stream_type);
+  out.flag("upStream", dc.up_stream);
+  out.number("bufferSizeDB", dc.buffer_size_db);
+  out.number("maxBitrate", dc.max_bitrate);
+  out.number("avgBitrate", dc.avg_bitrate);
+  if (dc.decoder_specific_info && !dc.decoder_specific_info->empty()) {
+    if (dc.stream_type == 0x03 && (dc.object_type_indication == 1 || dc.object_type_indication == 2)) {
+      bifs_config(out, *dc.decoder_specific_info, dc.object_type_indication);
+    } else {
+      std::string info;
+      for (auto byte : *dc.decoder_specific_info) info += fmt::format("%{:02X}", byte);
+      out.open("decSpecificInfo DecoderSpecificInfo {");
+      out.line("info " + info);
+      out.close("}");
+    }
+  }
+  out.close("}");
+  const od::SlConfig& sl = esd.sl_config;
+  out.open("slConfigDescr SLConfigDescriptor {");
+  if (sl.predefined != 0) out.line(fmt::format("predefined {}", sl.predefined));
+  out.flag("useAccessUnitStartFlag", sl.use_access_unit_start);
+  out.flag("useAccessUnitEndFlag", sl.use_access_unit_end);
+  out.flag("useRandomAccessPointFlag", sl.use_random_access_point);
+  out.flag("usePaddingFlag", sl.use_padding);
+  out.flag("useTimeStampsFlag", sl.use_timestamps);
+  out.flag("useIdleFlag", sl.use_idle);
+  out.number("timeStampResolution", sl.timestamp_resolution);
+  out.number("OCRResolution", sl.ocr_resolution);
+  out.number("timeStampLength", sl.timestamp_length);
+  out.number("OCRLength", sl.ocr_length);
+  out.number("AU_Length", sl.au_length);
+  out.close("}");
+  if (!mux_file.empty()) {
+    out.open("muxInfo MuxInfo {");
+    out.line(fmt::format("fileName \"{}#{}\"", mux_file, esd.es_id));
+    out.line("streamFormat \"MP4\"");
+    out.close("}");
+  }
+  out.close("}");
+}
+
+void descriptor_body(Lines& out, const od::ObjectDescriptor& d, const std::string& mux_file) {
+  out.line(fmt::format("objectDescriptorID {}", d.od_id));
+  if (d.url) out.line(fmt::format("URLstring \"{}\"", *d.url));
+  if (d.profile_levels) {
+    const auto& p = *d.profile_levels;
+    out.number("audioProfileLevelIndication", p.audio);
+    out.number("visualProfileLevelIndication", p.visual);
+    out.number("sceneProfileLevelIndication", p.scene);
+    out.number("graphicsProfileLevelIndication", p.graphics);
+    out.number("ODProfileLevelIndication", p.od);
+  }
+  if (!d.es_descriptors.empty()) {
+    out.open("esDescr [");
+    for (const auto& esd : d.es_descriptors) es_descriptor(out, esd, mux_file);
+    out.close("]");
+  }
+}
+
+}  // namespace
+
+std::string bt_object_descriptor(const od::ObjectDescriptor& d, int indent, const std::string& mux_file) {
+  Lines out(indent);
+  const bool url_only = d.url && d.es_descriptors.empty();
+  out.open(d.is_initial() ? "InitialObjectDescriptor {" : url_only ? "MP4ObjectDescriptor {" : "ObjectDescriptor {");
+  descriptor_body(out, d, mux_file);
+  out.close("}");
+  return out.take();
+}
+
+std::string bt_od_command(const od::Command& command, int indent, const std::string& mux_file) {
+  Lines out(indent);
+  const auto ids = [](const std::vector<std::uint16_t>& list) { return fmt::format("{}", fmt::join(list, " ")); };
+  if (const auto* update = std::get_if<od::ObjectDescriptorUpdate>(&command)) {
+    out.open("UPDATE OD [");
+    for (const auto& d : update->descriptors) out.append(bt_object_descriptor(d, out.indent(), mux_file));
+    out.close("]");
+  } else if (const auto* remove = std::get_if<od::ObjectDescriptorRemove>(&command)) {
+    out.line(fmt::format("REMOVE OD [{}]", ids(remove->od_ids)));
+  } else if (const auto* es_update = std::get_if<od::EsDescriptorUpdate>(&command)) {
+    out.line(fmt::format("UPDATE ESD in {}", es_update->od_id));
+    Lines inner(indent + 1);
+    inner.open("esDescr [");
+    for (const auto& esd : es_update->descriptors) es_descriptor(inner, esd, mux_file);
+    inner.close("]");
+    out.append(inner.take());
+  } else if (const auto* es_remove = std::get_if<od::EsDescriptorRemove>(&command)) {
+    out.line(fmt::format("REMOVE ESD FROM {} [{}]", es_remove->od_id, ids(es_remove->es_ids)));
+  }
+  return out.take();
+}
+
+}  // namespace m4f::app

@@ -1,0 +1,300 @@
+// m4face scene FILE: the BIFS scene of an MPEG-4 file, decoded into a scene graph, as BT text in
+// GPAC's dump conventions or as JSON; --commands prints the command stream AU by AU, --trace
+// every decoded syntax element with its bit position and width.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <optional>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "apps/m4face/commands.hpp"
+#include "apps/m4face/descriptor_bt.hpp"
+#include "bifs/decoder/decoder.hpp"
+#include "bifs/text/bt_writer.hpp"
+#include "systems/demux/demuxer.hpp"
+#include "systems/demux/od_table.hpp"
+
+namespace m4f::app {
+namespace {
+
+namespace sys = systems;
+using json = nlohmann::ordered_json;
+
+struct SceneOptions {
+  std::string path;
+  std::optional<double> at;
+  std::string format = "bt";
+  bool commands = false;
+  bool trace = false;
+  bool strict = false;
+};
+
+// Writes each decoded command through the BT writer, framed as GPAC frames its dumps (no framer:
+// the commands of an SFCommandBuffer, written inside their node). `defs` follows the DEF table
+// the commands' node IDs live in, for command buffers printed along the way.
+class BtCommandSink final : public bifs::CommandSink {
+ public:
+  BtCommandSink(bifs::BtWriter& writer, bifs::BtDumpFramer* framer, const bifs::DefTable*& defs, const bifs::DefTable& graph_defs)
+      : writer_(writer), framer_(framer), defs_(defs), graph_defs_(graph_defs) {}
+
+  void scene_replace(const bifs::SceneContent& content) override {
+    before(bifs::BtDumpFramer::Command::SceneReplace);
+    defs_ = &content.defs;
+    writer_.scene_replace(content.protos, content.root, content.routes, framer_ == nullptr || framer_->scene_keyword());
+    defs_ = &graph_defs_;
+    after();
+  }
+  void node_insert(const bifs::Node& parent, bifs::MfPosition position, const bifs::NodePtr& node) override {
+    other([&] { writer_.node_insert(parent, position, node); });
+  }
+  void indexed_insert(const bifs::Node& target, std::size_t field, bifs::MfPosition position,
+                      const bifs::FieldValue& value) override {
+    other([&] { writer_.indexed_insert(target, field, position, value); });
+  }
+  void route_insert(const bifs::Route& route) override {
+    before(bifs::BtDumpFramer::Command::RouteInsert);
+    if (framer_ != nullptr && framer_->in_scene_routes()) writer_.write_route(route, bifs::RouteForm::Statement);
+    else writer_.route_insert(route);
+    after();
+  }
+  void node_delete(const bifs::Node& target) override { other([&] { writer_.node_delete(target); }); }
+  void indexed_delete(const bifs::Node& target, std::size_t field, bifs::MfPosition position) override {
+    other([&] { writer_.indexed_delete(target, field, position); });
+  }
+  void route_delete(std::uint32_t id) override { other([&] { writer_.route_delete(id, {}); }); }
+  void node_replace(const bifs::Node& target, const bifs::NodePtr& node) override {
+    other([&] { writer_.node_replace(target, node); });
+  }
+  void field_replace(const bifs::Node& target, std::size_t field, const bifs::FieldValue& value) override {
+    other([&] { writer_.field_replace(target, field, value); });
+  }
+  void indexed_replace(const bifs::Node& target, std::size_t field, bifs::MfPosition position,
+                       const bifs::FieldValue& value) override {
+    other([&] { writer_.indexed_replace(target, field, position, value); });
+  }
+  void route_replace(const bifs::Route& route) override { other([&] { writer_.route_replace(route); }); }
+
+ private:
+  template <class Write>
+  void other(Write&& write) {
+    before(bifs::BtDumpFramer::Command::Other);
+    write();
+    after();
+  }
+  void before(bifs::BtDumpFramer::Command kind) {
+    if (framer_ != nullptr) framer_->before_command(kind);
+  }
+  void after() {
+    if (framer_ != nullptr) framer_->after_command();
+  }
+  bifs::BtWriter& writer_;
+  bifs::BtDumpFramer* framer_;
+  const bifs::DefTable*& defs_;
+  const bifs::DefTable& graph_defs_;
+};
+
+json value_json(const bifs::FieldValue& value);
+
+json node_json(const bifs::NodePtr& node) {
+  if (!node) return nullptr;
+  json out{{"type", std::string(node->type_name())}};
+  if (node->id() != 0) out["id"] = node->id();
+  if (!node->name().empty()) out["def"] = node->name();
+  json fields = json::object();
+  for (std::size_t i = 0; i < node->field_count(); ++i) {
+    const bifs::FieldInfo info = node->field_info(i);
+    if (info.event == bifs::EventKind::EventIn || info.event == bifs::EventKind::EventOut) continue;
+    if (info.spec != nullptr && node->value(i) == bifs::default_value(*info.spec)) continue;
+    fields[std::string(info.name)] = value_json(node->value(i));
+  }
+  out["fields"] = fields;
+  return out;
+}
+
+json value_json(const bifs::FieldValue& value) {
+  return std::visit(
+      [](const auto& v) -> json {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (bifs::is_mf_v<T>) {
+          json list = json::array();
+          for (const auto& item : v) list.push_back(value_json(bifs::FieldValue(item)));
+          return list;
+        } else if constexpr (std::is_same_v<T, bifs::NodePtr>) {
+          return node_json(v);
+        } else if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::int32_t> || std::is_same_v<T, std::string>) {
+          return v;
+        } else if constexpr (std::is_same_v<T, float> || std::is_same_v<T, double>) {
+          return std::isfinite(v) ? json(v) : json(v > 0 ? "+inf" : v < 0 ? "-inf" : "nan");
+        } else if constexpr (std::is_same_v<T, bifs::Vec2f>) {
+          return json::array({v.x, v.y});
+        } else if constexpr (std::is_same_v<T, bifs::Vec3f>) {
+          return json::array({v.x, v.y, v.z});
+        } else if constexpr (std::is_same_v<T, bifs::Vec4f>) {
+          return json::array({v.x, v.y, v.z, v.w});
+        } else if constexpr (std::is_same_v<T, bifs::Color>) {
+          return json::array({v.r, v.g, v.b});
+        } else if constexpr (std::is_same_v<T, bifs::Rotation>) {
+          return json::array({v.x, v.y, v.z, v.angle});
+        } else if constexpr (std::is_same_v<T, bifs::Url>) {
+          return v.is_od ? json{{"od", v.od_id}} : json(v.url);
+        } else if constexpr (std::is_same_v<T, bifs::Image>) {
+          return json{{"width", v.width}, {"height", v.height}, {"components", v.components}};
+        } else if constexpr (std::is_same_v<T, bifs::CommandBuffer>) {
+          return json{{"command_buffer_bytes", v.bytes.size()}};
+        } else if constexpr (std::is_same_v<T, bifs::ScriptSource>) {
+          return v.text;
+        } else {
+          return json{{"node_id", v.node_id}, {"field", v.field}};
+        }
+      },
+      value);
+}
+
+int run_scene(const SceneOptions& options) {
+  const auto strictness = options.strict ? sys::Strictness::Strict : sys::Strictness::Normal;
+  auto demuxer = sys::demux::Demuxer::open_file(options.path, {}, strictness);
+  if (!demuxer) {
+    std::fprintf(stderr, "m4face scene: %s\n", demuxer.error().describe().c_str());
+    return 1;
+  }
+  sys::ParseContext context({}, strictness, options.path);
+  bifs::SceneGraph graph;
+  std::map<std::uint32_t, std::unique_ptr<bifs::Decoder>> decoders;
+  std::vector<std::uint32_t> selected;
+  unsigned od_streams = 0;
+  for (const auto& stream : demuxer->streams()) {
+    const auto& config = stream.esd.decoder_config;
+    if (config.stream_type == 0x01) {
+      ++od_streams;
+      selected.push_back(stream.es_id);
+    }
+    if (config.stream_type != 0x03 || !config.decoder_specific_info) continue;
+    auto bifs_config = sys::od::parse_bifs_config(*config.decoder_specific_info, config.object_type_indication, context);
+    if (!bifs_config) {
+      std::fprintf(stderr, "m4face scene: %s\n", bifs_config.error().describe().c_str());
+      return 1;
+    }
+    if (!bifs_config->is_command_stream) {
+      std::fprintf(stderr, "m4face scene: ES %u is a BIFS-Anim stream, which is not decoded\n", stream.es_id);
+      continue;
+    }
+    decoders[stream.es_id] = std::make_unique<bifs::Decoder>(*bifs_config, graph, context);
+    selected.push_back(stream.es_id);
+  }
+  if (decoders.empty()) {
+    std::fprintf(stderr, "m4face scene: %s has no BIFS command stream\n", options.path.c_str());
+    return 1;
+  }
+  demuxer->select(selected);
+
+  // Conditional buffers are printed by decoding them where their node is written.
+  bifs::Decoder* current_decoder = nullptr;
+  const bifs::DefTable* current_defs = &graph.defs();
+  bifs::BtWriterOptions writer_options;
+  writer_options.command_buffer = [&](bifs::BtWriter& out, const bifs::CommandBuffer& buffer) {
+    if (current_decoder == nullptr) return;
+    bifs::DefTable defs = *current_defs;
+    const bifs::DefTable* nested_defs = &defs;
+    BtCommandSink nested(out, nullptr, nested_defs, defs);
+    auto described = current_decoder->describe_command_buffer(buffer.bytes, defs, nested);
+    if (!described) std::fprintf(stderr, "m4face scene: %s\n", described.error().describe().c_str());
+  };
+  bifs::BtWriter writer(writer_options);
+  bifs::BtDumpFramer framer(writer, unsigned(decoders.size()), od_streams);
+  BtCommandSink sink(writer, &framer, current_defs, graph.defs());
+  const bool dump_commands = options.commands && options.format == "bt";
+  if (dump_commands) {
+    if (auto iod = demuxer->initial_object_descriptor()) writer.raw(bt_object_descriptor(*iod, 0) + "\n");
+    for (auto& [es_id, decoder] : decoders) decoder->set_command_sink(&sink);
+  }
+  std::string trace_text;
+  sys::demux::OdTable od_table;
+  sys::demux::AccessUnit unit;
+  std::map<std::uint32_t, std::uint32_t> counts;
+  std::optional<sys::Error> failure;
+  while (!failure) {
+    auto more = demuxer->next(unit);
+    if (!more) {
+      failure = more.error();
+      break;
+    }
+    if (!*more || (options.at && unit.cts_seconds() > *options.at)) break;
+    const std::uint32_t number = ++counts[unit.es_id];
+    const auto found = decoders.find(unit.es_id);
+    if (found == decoders.end()) {
+      const auto* stream = demuxer->stream_by_es_id(unit.es_id);
+      auto commands = sys::od::decode_od_commands(unit.bytes, context);
+      if (!commands) {
+        failure = commands.error();
+        break;
+      }
+      auto resolved = demuxer->resolve_od_commands(*stream, std::move(*commands));
+      if (!resolved) {
+        failure = resolved.error();
+        break;
+      }
+      od_table.apply(*resolved);
+      if (dump_commands) {
+        framer.begin_au(false, std::uint64_t(unit.dts), unit.random_access_point, std::uint16_t(unit.es_id));
+        const std::string mux_file = std::filesystem::path(options.path).filename().string();
+        for (const auto& command : *resolved) writer.raw(bt_od_command(command, writer.indent() + 1, mux_file));
+        framer.end_au();
+      }
+      continue;
+    }
+    if (options.trace) {
+      trace_text += fmt::format("--- AU {} of ES {} ({} bits)\n", number, unit.es_id, unit.bytes.size() * 8);
+      found->second->set_trace([&](const bifs::TraceElement& e) {
+        trace_text += fmt::format("{:6} {:<20} {:2} {:12} {}\n", e.bit_position, e.element, e.width, e.value, e.detail);
+      });
+    }
+    if (dump_commands) framer.begin_au(true, std::uint64_t(unit.dts), unit.random_access_point, std::uint16_t(unit.es_id));
+    current_decoder = found->second.get();
+    auto decoded = found->second->decode_access_unit(unit.bytes, number);
+    if (dump_commands) framer.end_au();
+    if (!decoded) failure = decoded.error();
+  }
+  if (options.trace) {
+    std::fputs(trace_text.c_str(), stdout);
+  } else if (options.format == "json") {
+    json out{{"schema", "m4face-scene/1"}, {"file", options.path}, {"root", node_json(graph.root())}};
+    json routes = json::array();
+    for (const auto& route : graph.routes()) {
+      routes.push_back({{"id", route.id}, {"name", route.name}, {"from", route.from ? route.from->name() : ""},
+                        {"from_field", route.from ? std::string(route.from->field_info(route.from_field).name) : ""},
+                        {"to", route.to ? route.to->name() : ""},
+                        {"to_field", route.to ? std::string(route.to->field_info(route.to_field).name) : ""}});
+    }
+    out["routes"] = routes;
+    std::cout << out.dump(2) << "\n";
+  } else if (dump_commands) {
+    std::fputs(writer.text().c_str(), stdout);
+  } else {
+    std::fputs(bifs::write_bt_scene(graph).c_str(), stdout);
+  }
+  for (const auto& warning : context.warnings()) std::fprintf(stderr, "m4face scene: warning: %s\n", warning.describe().c_str());
+  if (failure) {
+    std::fprintf(stderr, "m4face scene: %s\n", failure->describe().c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+Runner add_scene_command(CLI::App& app) {
+  auto options = std::make_shared<SceneOptions>();
+  app.add_option("file", options->path, "MP4 file")->required();
+  app.add_option("--at", options->at, "the scene after the commands up to this time, in seconds (default: all)");
+  app.add_option("--format", options->format, "bt (GPAC's dump conventions) or json")->check(CLI::IsMember({"bt", "json"}));
+  app.add_flag("--commands", options->commands, "print the command stream AU by AU with times (BT), as MP4Box -bt does");
+  app.add_flag("--trace", options->trace, "print every decoded syntax element with its bit position and width");
+  app.add_flag("--strict", options->strict, "report every deviation from the standard");
+  return [options] { return run_scene(*options); };
+}
+
+}  // namespace m4f::app
