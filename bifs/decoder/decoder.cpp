@@ -18,6 +18,8 @@ using systems::Result;
 using systems::ScopedPath;
 
 constexpr std::size_t kMaxNameLength = 4096;
+constexpr std::size_t kMaxProtosPerList = 4096;
+constexpr std::size_t kMaxProtoFields = 1024;
 constexpr unsigned kFirstVersionWithProtoCode = 2;
 
 enum CommandCode : unsigned { kInsert = 0, kDelete = 1, kReplace = 2, kSceneReplace = 3 };
@@ -32,11 +34,93 @@ struct ForwardUse {
   std::uint64_t bit_position;
 };
 
+bool is_node_field(FieldType type) { return single_of(type) == FieldType::SFNode; }
+
+}  // namespace
+
+ProtoFields ProtoFields::of(const Proto& proto) {
+  ProtoFields fields;
+  const auto world = ndt_by_name("SFWorldNode");
+  for (std::size_t i = 0; i < proto.interface.size(); ++i) {
+    const FieldDecl& decl = proto.interface[i];
+    const auto index = std::uint16_t(i);
+    const bool def = decl.event == EventKind::Field || decl.event == EventKind::ExposedField;
+    const bool in = decl.event == EventKind::EventIn || decl.event == EventKind::ExposedField;
+    const bool out = decl.event == EventKind::EventOut || decl.event == EventKind::ExposedField;
+    FieldSpec spec{decl.name, decl.type, decl.event, is_node_field(decl.type) && world ? *world : kNoNdt, index,
+                   def ? std::uint16_t(fields.def.size()) : kNoId, in ? std::uint16_t(fields.in.size()) : kNoId,
+                   out ? std::uint16_t(fields.out.size()) : kNoId, kNoId, decl.quant_category, decl.quant13_bits,
+                   decl.anim_category, decl.bounds, {}, {}, {}};
+    if (def) fields.def.push_back(index);
+    if (in) fields.in.push_back(index);
+    if (out) fields.out.push_back(index);
+    fields.specs.push_back(spec);
+  }
+  return fields;
+}
+
+namespace {
+
+unsigned id_bits(std::size_t count) {
+  unsigned bits = 0;
+  while (count > 1 && (std::size_t{1} << bits) < count) ++bits;
+  return bits;
+}
+
+enum class Mode { Def, In, Out };
+
+// The fields of a node as the coding numbers them: its table entry's, or for a PROTO instance its
+// interface fields, numbered per mode as a table node's are (bifs.md §5.1).
+class NodeFields {
+ public:
+  NodeFields(const Node& node, ProtoFieldCache& cache) {
+    if (!node.is_proto_instance()) {
+      spec_ = &node.spec();
+      return;
+    }
+    auto& slot = cache[node.proto()];
+    if (!slot) slot = std::make_unique<ProtoFields>(ProtoFields::of(*node.proto()));
+    proto_ = slot.get();
+  }
+  std::size_t all_count() const { return spec_ != nullptr ? spec_->fields.size() : proto_->specs.size(); }
+  std::size_t count(Mode mode) const {
+    if (spec_ != nullptr) return mode == Mode::Def ? spec_->def_count : mode == Mode::In ? spec_->in_count : spec_->out_count;
+    return ids(mode).size();
+  }
+  unsigned bits(Mode mode) const {
+    if (spec_ != nullptr) return mode == Mode::Def ? spec_->def_bits : mode == Mode::In ? spec_->in_bits : spec_->out_bits;
+    return id_bits(ids(mode).size());
+  }
+  unsigned all_bits() const { return id_bits(all_count()); }
+  const FieldSpec* by(Mode mode, std::uint64_t id) const {
+    if (spec_ != nullptr) {
+      const auto narrow = std::uint16_t(id);
+      if (narrow != id) return nullptr;
+      return mode == Mode::Def ? spec_->field_by_def(narrow) : mode == Mode::In ? spec_->field_by_in(narrow) : spec_->field_by_out(narrow);
+    }
+    const auto& list = ids(mode);
+    return id < list.size() ? &proto_->specs[list[id]] : nullptr;
+  }
+  const FieldSpec* by_all(std::uint64_t index) const {
+    if (index >= all_count()) return nullptr;
+    return spec_ != nullptr ? &spec_->fields[index] : &proto_->specs[index];
+  }
+
+ private:
+  const std::vector<std::uint16_t>& ids(Mode mode) const {
+    return mode == Mode::Def ? proto_->def : mode == Mode::In ? proto_->in : proto_->out;
+  }
+  const NodeSpec* spec_ = nullptr;
+  const ProtoFields* proto_ = nullptr;
+};
+
 class FrameDecoder {
  public:
   FrameDecoder(const systems::od::BifsConfig& config, SceneGraph& graph, systems::ParseContext& context,
-               const TraceSink& trace, CommandSink* sink, std::span<const std::uint8_t> bytes, std::uint64_t base)
-      : config_(config), graph_(graph), context_(context), trace_(trace), sink_(sink), in_(bytes, base) {}
+               const TraceSink& trace, CommandSink* sink, ProtoFieldCache& proto_fields, std::span<const std::uint8_t> bytes,
+               std::uint64_t base)
+      : config_(config), graph_(graph), context_(context), trace_(trace), sink_(sink), proto_fields_(proto_fields),
+        in_(bytes, base) {}
 
   // Commands are told to the sink only, not applied; node IDs resolve in `defs`.
   void dry_run(DefTable& defs) {
@@ -104,9 +188,18 @@ class FrameDecoder {
     content.use_names = read(1, "useName") != 0;
     use_names_ = content.use_names;
     defs_ = &content.defs;
-    if (read(1, "moreProto") != 0) return error(Errc::Unsupported, "PROTO declarations are not decoded yet");
-    M4F_TRY_ASSIGN(content.root, node(ndt("SFTopNode"), {}));
-    if (read(1, "hasROUTEs") != 0) {
+    proto_scopes_.push_back(&content.protos);
+    auto protos = proto_list(content.protos);
+    if (!protos) {
+      proto_scopes_.pop_back();
+      return std::move(protos).error();
+    }
+    auto root = node(ndt("SFTopNode"), {});
+    proto_scopes_.pop_back();
+    if (!root) return std::move(root).error();
+    content.root = std::move(*root);
+    // A SceneReplace holding only PROTOs may end before the ROUTE flag (GPAC).
+    if (in_.bits_left() > 0 && read(1, "hasROUTEs") != 0) {
       M4F_TRY(route_list(content.routes));
     }
     if (in_.failed()) return truncated("SceneReplace");
@@ -149,10 +242,10 @@ class FrameDecoder {
 
   Result<void> route_ends(Route& route) {
     M4F_TRY_ASSIGN(route.from, defined(read_node_id("outNodeID")));
-    M4F_TRY_ASSIGN(const FieldSpec* out, field_of(*route.from, read(route.from->spec().out_bits, "outField"), &NodeSpec::field_by_out, "OUT"));
+    M4F_TRY_ASSIGN(const FieldSpec* out, coded_field(*route.from, Mode::Out, "outField"));
     route.from_field = out->all_id;
     M4F_TRY_ASSIGN(route.to, defined(read_node_id("inNodeID")));
-    M4F_TRY_ASSIGN(const FieldSpec* target, field_of(*route.to, read(route.to->spec().in_bits, "inField"), &NodeSpec::field_by_in, "IN"));
+    M4F_TRY_ASSIGN(const FieldSpec* target, coded_field(*route.to, Mode::In, "inField"));
     route.to_field = target->all_id;
     if (in_.failed()) return truncated("a ROUTE");
     return {};
@@ -162,16 +255,18 @@ class FrameDecoder {
     if (in_.failed()) return truncated("a node ID");
     NodePtr found = defs_->find_by_id(id);
     if (!found) return error(Errc::Invalid, fmt::format("node ID {} is not defined", id));
-    if (found->is_proto_instance()) return error(Errc::Unsupported, "commands on PROTO instances are not decoded yet");
     return found;
   }
 
-  Result<const FieldSpec*> field_of(const Node& node, std::uint64_t id, const FieldSpec* (NodeSpec::*lookup)(std::uint16_t) const,
-                                    const char* mode) {
+  // Reads a field id of `mode` for `node` and returns its field.
+  Result<const FieldSpec*> coded_field(const Node& node, Mode mode, std::string_view element) {
+    const NodeFields fields(node, proto_fields_);
+    const auto id = read(fields.bits(mode), element);
     if (in_.failed()) return truncated("a field ID");
-    const FieldSpec* spec = (node.spec().*lookup)(std::uint16_t(id));
+    const FieldSpec* spec = fields.by(mode, id);
     if (spec == nullptr) {
-      return error(Errc::Invalid, fmt::format("{} has no field with {} id {}", node.type_name(), mode, id));
+      const char* name = mode == Mode::Def ? "DEF" : mode == Mode::In ? "IN" : "OUT";
+      return error(Errc::Invalid, fmt::format("{} has no field with {} id {}", node.type_name(), name, id));
     }
     return spec;
   }
@@ -205,7 +300,7 @@ class FrameDecoder {
     }
     M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
     if (type == 0) {
-      const FieldSpec* children = target->spec().field_by_name("children");
+      const FieldSpec* children = target->is_proto_instance() ? nullptr : target->spec().field_by_name("children");
       if (children == nullptr || children->type != FieldType::MFNode) {
         return error(Errc::Invalid, fmt::format("{} has no children field to insert into", target->type_name()));
       }
@@ -215,10 +310,10 @@ class FrameDecoder {
       if (!apply_) return {};
       return graph_.insert_value(*target, children->all_id, where, FieldValue(child));
     }
-    M4F_TRY_ASSIGN(const FieldSpec* field, field_of(*target, read(target->spec().in_bits, "inID"), &NodeSpec::field_by_in, "IN"));
+    M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::In, "inID"));
     if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
     M4F_TRY_ASSIGN(auto where, position(16));
-    M4F_TRY_ASSIGN(auto value, single_value(*target, *field, single_of(field->type)));
+    M4F_TRY_ASSIGN(auto value, single_value(*field, single_of(field->type)));
     if (sink_ != nullptr) sink_->indexed_insert(*target, field->all_id, where, value);
     if (!apply_) return {};
     return graph_.insert_value(*target, field->all_id, where, std::move(value));
@@ -236,7 +331,7 @@ class FrameDecoder {
       }
       case 2: {
         M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
-        M4F_TRY_ASSIGN(const FieldSpec* field, field_of(*target, read(target->spec().in_bits, "inID"), &NodeSpec::field_by_in, "IN"));
+        M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::In, "inID"));
         M4F_TRY_ASSIGN(auto where, position(16));
         if (sink_ != nullptr) sink_->indexed_delete(*target, field->all_id, where);
         if (!apply_) return {};
@@ -279,19 +374,142 @@ class FrameDecoder {
       return graph_.replace_node(old_node, std::move(replacement));
     }
     M4F_TRY_ASSIGN(NodePtr target, defined(id));
-    M4F_TRY_ASSIGN(const FieldSpec* field, field_of(*target, read(target->spec().in_bits, "inID"), &NodeSpec::field_by_in, "IN"));
+    M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::In, "inID"));
     if (type == 1) {
-      M4F_TRY_ASSIGN(auto value, field_value(*target, *field));
+      M4F_TRY_ASSIGN(auto value, field_value(*field));
       if (sink_ != nullptr) sink_->field_replace(*target, field->all_id, value);
       if (!apply_) return {};
       return graph_.set_field(*target, field->all_id, std::move(value));
     }
     if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
     M4F_TRY_ASSIGN(auto where, position(16));
-    M4F_TRY_ASSIGN(auto value, single_value(*target, *field, single_of(field->type)));
+    M4F_TRY_ASSIGN(auto value, single_value(*field, single_of(field->type)));
     if (sink_ != nullptr) sink_->indexed_replace(*target, field->all_id, where, value);
     if (!apply_) return {};
     return graph_.replace_value(*target, field->all_id, where, std::move(value));
+  }
+
+  // ---- PROTOs (bifs.md §3 PROTOlist; GPAC gf_bifs_dec_proto_list) ----
+  Result<void> proto_list(std::vector<ProtoPtr>& protos) {
+    while (read(1, "moreProto") != 0) {
+      if (in_.failed()) return truncated("a PROTO list");
+      if (protos.size() >= kMaxProtosPerList) return error(Errc::LimitExceeded, "more than 4096 PROTOs in one list");
+      if (proto_stack_.size() >= context_.limits().max_proto_nesting) {
+        return error(Errc::LimitExceeded, fmt::format("PROTOs nested deeper than {}", context_.limits().max_proto_nesting));
+      }
+      if (config_.proto_id_bits == 0 && config_.version == 1) return error(Errc::Invalid, "a PROTO under a version 1 BIFSConfig");
+      M4F_TRY_ASSIGN(auto proto, proto_declaration(protos.size()));
+      protos.push_back(std::move(proto));
+    }
+    if (in_.failed()) return truncated("a PROTO list");
+    return {};
+  }
+
+  Result<ProtoPtr> proto_declaration(std::size_t index_in_scope) {
+    auto proto = std::make_shared<Proto>();
+    proto->id = std::uint32_t(read(config_.proto_id_bits, "protoID"));
+    if (use_names_) {
+      M4F_TRY_ASSIGN(proto->name, read_name());
+    } else {
+      proto->name = fmt::format("Proto{}", index_in_scope);
+    }
+    ScopedPath path(context_, "PROTO " + proto->name);
+    while (read(1, "moreField") != 0) {
+      if (in_.failed()) return truncated("a PROTO interface");
+      if (proto->interface.size() >= kMaxProtoFields) return error(Errc::LimitExceeded, "more than 1024 PROTO fields");
+      FieldDecl decl;
+      decl.event = EventKind(read(2, "eventType"));
+      const auto code = unsigned(read(6, "fieldType"));
+      if (!valid_field_type(code)) return error(Errc::Invalid, fmt::format("field type code {} is not defined", code));
+      decl.type = FieldType(code);
+      if (use_names_) {
+        M4F_TRY_ASSIGN(decl.name, read_name());
+      } else {
+        decl.name = fmt::format("_field{}", proto->interface.size());
+      }
+      decl.default_value = empty_value(decl.type);
+      if (decl.event == EventKind::Field || decl.event == EventKind::ExposedField) {
+        ScopedPath field_path(context_, decl.name);
+        FieldSpec spec = declared_field_spec(decl);
+        M4F_TRY_ASSIGN(decl.default_value, field_value(spec));
+      }
+      proto->interface.push_back(std::move(decl));
+    }
+    if (read(1, "externProto") != 0) {
+      FieldDecl urls{"url", FieldType::MFUrl, EventKind::Field, empty_value(FieldType::MFUrl)};
+      FieldSpec spec = declared_field_spec(urls);
+      M4F_TRY_ASSIGN(auto value, field_value(spec));
+      proto->is_extern = true;
+      proto->extern_urls = std::get<std::vector<Url>>(std::move(value));
+    } else {
+      M4F_TRY(proto_body(*proto));
+    }
+    // Per-field quantisation and animation data (bifs.md §3).
+    const bool use_quant = read(1, "useQuant") != 0;
+    const bool use_anim = read(1, "useAnim") != 0;
+    for (FieldDecl& decl : proto->interface) {
+      if (use_quant && (decl.event == EventKind::Field || decl.event == EventKind::ExposedField)) {
+        decl.quant_category = std::uint8_t(read(4, "QP_Type"));
+        if (decl.quant_category == 13) decl.quant13_bits = std::uint8_t(read(5, "nbBits"));
+        if (read(1, "hasMinMax") != 0) {
+          const FieldType bound_type = single_of(decl.type) == FieldType::SFInt32 || single_of(decl.type) == FieldType::SFTime
+                                           ? single_of(decl.type) : FieldType::SFFloat;
+          FieldDecl bound{"bound", bound_type, EventKind::Field, empty_value(bound_type)};
+          const FieldSpec spec = declared_field_spec(bound);
+          M4F_TRY_ASSIGN(auto low, single_value(spec, bound_type));
+          M4F_TRY_ASSIGN(auto high, single_value(spec, bound_type));
+          decl.bounds = Bounds{true, true, as_number(low), as_number(high)};
+        }
+      }
+      if (use_anim && (decl.event == EventKind::EventIn || decl.event == EventKind::ExposedField) && read(1, "hasAnim") != 0) {
+        decl.anim_category = std::uint8_t(read(4, "animCat"));
+      }
+    }
+    if (in_.failed()) return truncated("a PROTO declaration");
+    return ProtoPtr(std::move(proto));
+  }
+
+  // The body: nested PROTOs, nodes in SFWorldNode, ROUTEs; node IDs are local to the PROTO.
+  Result<void> proto_body(Proto& proto) {
+    DefTable body_defs;
+    DefTable* outer_defs = std::exchange(defs_, &body_defs);
+    std::vector<ProtoPtr> nested;
+    proto_stack_.push_back(&proto);
+    proto_scopes_.push_back(&nested);
+    auto decoded = [&]() -> Result<void> {
+      M4F_TRY(proto_list(nested));
+      do {
+        if (proto.body.size() >= context_.limits().max_node_count) return error(Errc::LimitExceeded, "PROTO body too long");
+        M4F_TRY_ASSIGN(NodePtr body_node, node(ndt("SFWorldNode"), {}));
+        if (body_node) proto.body.push_back(std::move(body_node));
+      } while (read(1, "moreNodes") != 0 && !in_.failed());
+      if (read(1, "hasROUTEs") != 0) M4F_TRY(route_list(proto.routes));
+      return {};
+    }();
+    proto_scopes_.pop_back();
+    proto_stack_.pop_back();
+    defs_ = outer_defs;
+    return decoded;
+  }
+
+  // PROTO field type codes are known for SFBool..SFNode and their MF forms only (bifs.md §3).
+  static bool valid_field_type(unsigned code) {
+    return code <= unsigned(FieldType::SFNode) || (code >= kMultiple && code <= kMultiple + unsigned(FieldType::SFNode));
+  }
+
+  static double as_number(const FieldValue& value) {
+    if (const auto* f = std::get_if<float>(&value)) return *f;
+    if (const auto* d = std::get_if<double>(&value)) return *d;
+    if (const auto* i = std::get_if<std::int32_t>(&value)) return *i;
+    return 0;
+  }
+
+  // A FieldSpec for a field declared in the stream (PROTO interface, bounds): node values are
+  // coded in SFWorldNode.
+  static FieldSpec declared_field_spec(const FieldDecl& decl) {
+    const auto world = ndt_by_name("SFWorldNode");
+    return FieldSpec{decl.name, decl.type, decl.event, is_node_field(decl.type) && world ? *world : kNoNdt, 0, kNoId, kNoId,
+                     kNoId, kNoId, decl.quant_category, decl.quant13_bits, decl.anim_category, decl.bounds, {}, {}, {}};
   }
 
   // ---- nodes ----
@@ -337,10 +555,18 @@ class FrameDecoder {
       }
       return used;
     }
-    M4F_TRY_ASSIGN(NodeTag tag, node_type(context_ndt));
-    const NodeSpec& spec = bifs::node(tag);
+    M4F_TRY_ASSIGN(NodeType type, node_type(context_ndt));
+    if (type.none) return NodePtr();
+    NodePtr created;
+    if (type.proto) {
+      ScopedPath path(context_, type.proto->name);
+      M4F_TRY_ASSIGN(created, graph_.create_instance(type.proto));
+      M4F_TRY(node_body(created, false, false));
+      return created;
+    }
+    const NodeSpec& spec = bifs::node(type.tag);
     ScopedPath path(context_, std::string(spec.name));
-    M4F_TRY_ASSIGN(NodePtr created, graph_.create_node(tag));
+    M4F_TRY_ASSIGN(created, graph_.create_node(type.tag));
     if (read(1, "DEF") != 0) {
       const std::uint32_t id = read_node_id("NodeID");
       std::string name;
@@ -351,8 +577,21 @@ class FrameDecoder {
       defs_->define(created, id, std::move(name));
     }
     if (spec.script_coding) return error(Errc::Unsupported, "Script field coding is not decoded yet");
-    const bool is_fdp = spec.name == "FDP";
-    const bool is_coordinate = spec.name == "Coordinate" || spec.name == "Coordinate2D";
+    M4F_TRY(node_body(created, spec.name == "FDP", spec.name == "Coordinate" || spec.name == "Coordinate2D"));
+    return created;
+  }
+
+  // The DEF part has been read: the fields, with the FDP and category-14 bookkeeping.
+  Result<void> node_body(const NodePtr& created, bool is_fdp, bool is_coordinate) {
+    if (created->is_proto_instance() && read(1, "DEF") != 0) {
+      const std::uint32_t id = read_node_id("NodeID");
+      std::string name;
+      if (use_names_) {
+        M4F_TRY_ASSIGN(name, read_name());
+      }
+      if (in_.failed()) return truncated("a DEF");
+      defs_->define(created, id, std::move(name));
+    }
     const auto mark = qstate_.enter_node(is_coordinate, quant_.active() != nullptr);
     fdp_depth_ += is_fdp ? 1 : 0;
     ++depth_;
@@ -362,46 +601,89 @@ class FrameDecoder {
     qstate_.leave_node(mark, quant_.active() != nullptr);
     M4F_TRY(fields);
     if (is_fdp && fdp_depth_ == 0) M4F_TRY(bind_forward_uses());
-    return created;
+    return {};
   }
 
-  Result<NodeTag> node_type(NdtTag context_ndt) {
+  struct NodeType {
+    NodeTag tag = 0;
+    ProtoPtr proto;     // a PROTO instance
+    bool none = false;  // no node at all: an empty SceneReplace (GPAC)
+  };
+
+  ProtoPtr find_proto(std::uint32_t id) const {
+    for (auto scope = proto_scopes_.rbegin(); scope != proto_scopes_.rend(); ++scope) {
+      for (const auto& proto : **scope) if (proto->id == id) return proto;
+    }
+    return graph_.find_proto(id);
+  }
+
+  Result<NodeType> node_type(NdtTag context_ndt) {
     for (unsigned version = 1; version <= kMaxBifsVersion; ++version) {
       const NdtTable* table = ndt_table(context_ndt, version);
       // An NDT with no node in a version is read on 0 bits, except in version 2, whose two
       // reserved codes (escape, PROTO) always take 1 bit (GPAC's bit traces show it).
       const unsigned bits = table != nullptr ? table->bits : version == kFirstVersionWithProtoCode ? 1 : 0;
+      if (version == 1 && bits > in_.bits_left()) return NodeType{0, nullptr, true};
       const auto code = std::uint32_t(read(bits, "ndt"));
       if (in_.failed()) return truncated("a node type");
       if (code == 0) continue;  // escape to the next version
       if (version == kFirstVersionWithProtoCode && code == 1) {
-        return error(Errc::Unsupported, "PROTO instances are not decoded yet");
+        const auto id = std::uint32_t(read(config_.proto_id_bits, "protoID"));
+        if (in_.failed()) return truncated("a PROTO ID");
+        ProtoPtr proto = find_proto(id);
+        if (!proto) return error(Errc::Invalid, fmt::format("instance of PROTO {}, which is not declared", id));
+        return NodeType{0, std::move(proto), false};
       }
       const std::uint32_t index = table != nullptr ? code - table->reserved_codes : ~0u;
       if (table == nullptr || index >= table->nodes.size()) {
         return error(Errc::Invalid, fmt::format("node code {} is not in the version {} {} table", code, version, ndt_name(context_ndt)));
       }
-      return table->nodes[index];
+      return NodeType{table->nodes[index], nullptr, false};
     }
     return error(Errc::Invalid, fmt::format("node type escapes past BIFS version {} in {}", kMaxBifsVersion, ndt_name(context_ndt)));
   }
 
+  // Node fields in mask or list mode (bifs.md §4); inside a PROTO body each coded field may
+  // instead be IS-bound to an interface field of that PROTO (GPAC gf_bifs_dec_node_mask/_list).
   Result<void> node_fields(const NodePtr& target) {
-    const NodeSpec& spec = target->spec();
+    const NodeFields fields(*target, proto_fields_);
+    Proto* proto = proto_stack_.empty() ? nullptr : proto_stack_.back();
+    const unsigned proto_bits = proto != nullptr ? id_bits(proto->interface.size()) : 0;
+    const auto is_binding = [&](std::size_t field) -> Result<void> {
+      const auto proto_field = read(proto_bits, "protoField");
+      if (in_.failed()) return truncated("an IS field");
+      if (proto_field >= proto->interface.size()) {
+        return error(Errc::Invalid, fmt::format("IS names PROTO field {}, {} has {}", proto_field, proto->name, proto->interface.size()));
+      }
+      proto->is_bindings.push_back(IsBinding{target, std::uint16_t(field), std::uint16_t(proto_field)});
+      return {};
+    };
     if (read(1, "isMask") != 0) {
-      for (std::uint16_t id = 0; id < spec.def_count; ++id) {
+      // Inside a PROTO every field (ALL ids) has a mask bit; outside, the DEF fields.
+      const std::size_t count = proto != nullptr ? fields.all_count() : fields.count(Mode::Def);
+      for (std::size_t id = 0; id < count; ++id) {
         if (read(1, "Mask") == 0) continue;
-        M4F_TRY(decode_into(target, *spec.field_by_def(id)));
+        const FieldSpec* field = proto != nullptr ? fields.by_all(id) : fields.by(Mode::Def, id);
+        if (proto != nullptr && read(1, "isedField") != 0) {
+          M4F_TRY(is_binding(id));
+          continue;
+        }
+        M4F_TRY(decode_into(target, *field));
       }
     } else {
       while (read(1, "end") == 0) {
         if (in_.failed()) return truncated("a field list");
-        const auto id = read(spec.def_bits, "field");
-        M4F_TRY_ASSIGN(const FieldSpec* field, field_of(*target, id, &NodeSpec::field_by_def, "DEF"));
+        if (proto != nullptr && read(1, "isedField") != 0) {
+          const auto field = read(fields.all_bits(), "field");
+          if (in_.failed() || fields.by_all(field) == nullptr) return error(Errc::Invalid, fmt::format("{} has no field {}", target->type_name(), field));
+          M4F_TRY(is_binding(field));
+          continue;
+        }
+        M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::Def, "field"));
         M4F_TRY(decode_into(target, *field));
       }
     }
-    if (in_.failed()) return truncated(fmt::format("{} fields", spec.name));
+    if (in_.failed()) return truncated(fmt::format("{} fields", target->type_name()));
     return {};
   }
 
@@ -429,18 +711,17 @@ class FrameDecoder {
   }
 
   // ---- fields ----
-  Result<FieldValue> field_value(Node& target, const FieldSpec& field) {
-    return field_value_impl(nullptr, target, field);
-  }
+  Result<FieldValue> field_value(const FieldSpec& field) { return field_value_impl(nullptr, field); }
   Result<FieldValue> field_value_for(const NodePtr& target, const FieldSpec& field) {
-    return field_value_impl(&target, *target, field);
+    return field_value_impl(&target, field);
   }
 
-  Result<FieldValue> field_value_impl(const NodePtr* owner, Node& target, const FieldSpec& field) {
+  // `owner` is the node being built, where a forward USE inside an FDP is bound later.
+  Result<FieldValue> field_value_impl(const NodePtr* owner, const FieldSpec& field) {
     if (!is_multiple(field.type)) {
       NodeSlot slot;
       if (owner != nullptr) slot = NodeSlot{*owner, field.all_id, std::nullopt, field.name == "faceSceneGraphNode"};
-      return single_value_in(slot, target, field, field.type);
+      return single_value_in(slot, field, field.type);
     }
     if (config_.version == 2 && config_.use_predictive_mf_field && read(1, "isPredictive") != 0) {
       return error(Errc::Unsupported, "predictive MF field coding is not decoded yet");
@@ -455,7 +736,7 @@ class FrameDecoder {
       ScopedPath item_path(context_, fmt::format("[{}]", index));
       NodeSlot slot;
       if (owner != nullptr) slot = NodeSlot{*owner, field.all_id, index, false};
-      M4F_TRY_ASSIGN(auto item, single_value_in(slot, target, field, item_type));
+      M4F_TRY_ASSIGN(auto item, single_value_in(slot, field, item_type));
       // A QuantizationParameter in a node list quantises the siblings after it (bifs.md §6.1).
       if (const auto* child = std::get_if<NodePtr>(&item); child && *child && !(*child)->is_proto_instance() &&
                                                            (*child)->type_name() == "QuantizationParameter") {
@@ -496,12 +777,9 @@ class FrameDecoder {
     return values;
   }
 
-  Result<FieldValue> single_value(Node& target, const FieldSpec& field, FieldType type) {
-    return single_value_in(NodeSlot{}, target, field, type);
-  }
+  Result<FieldValue> single_value(const FieldSpec& field, FieldType type) { return single_value_in(NodeSlot{}, field, type); }
 
-  Result<FieldValue> single_value_in(const NodeSlot& slot, Node& target, const FieldSpec& field, FieldType type) {
-    (void)target;
+  Result<FieldValue> single_value_in(const NodeSlot& slot, const FieldSpec& field, FieldType type) {
     const QuantizationParameters* qp = quant_.active();
     if (qp != nullptr && type != FieldType::SFNode && is_quantized(QuantField::of(field), type, *qp)) {
       const std::uint64_t position = in_.position();
@@ -627,7 +905,12 @@ class FrameDecoder {
   systems::ParseContext& context_;
   const TraceSink& trace_;
   CommandSink* sink_;
+  ProtoFieldCache& proto_fields_;
   bool apply_ = true;
+  // PROTO declarations being decoded (innermost last): their interface gives IS fields, and the
+  // scopes in which instances find their PROTO.
+  std::vector<Proto*> proto_stack_;
+  std::vector<const std::vector<ProtoPtr>*> proto_scopes_;
   systems::BitReader in_;
   DefTable* defs_ = &graph_.defs();
   bool use_names_ = graph_.use_names();
@@ -644,7 +927,7 @@ class FrameDecoder {
 
 Result<void> Decoder::describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs, CommandSink& sink) {
   ScopedPath path(context_, "SFCommandBuffer");
-  FrameDecoder frame(config_, graph_, context_, trace_, &sink, buffer, 0);
+  FrameDecoder frame(config_, graph_, context_, trace_, &sink, proto_fields_, buffer, 0);
   frame.dry_run(defs);
   return frame.frame();
 }
@@ -652,7 +935,7 @@ Result<void> Decoder::describe_command_buffer(std::span<const std::uint8_t> buff
 Result<void> Decoder::decode_access_unit(std::span<const std::uint8_t> access_unit, std::uint32_t au_number,
                                          std::uint64_t base_bit_offset) {
   ScopedPath path(context_, fmt::format("BIFS AU {}", au_number));
-  FrameDecoder frame(config_, graph_, context_, trace_, sink_, access_unit, base_bit_offset);
+  FrameDecoder frame(config_, graph_, context_, trace_, sink_, proto_fields_, access_unit, base_bit_offset);
   return frame.frame();
 }
 

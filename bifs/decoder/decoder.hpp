@@ -5,7 +5,10 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
+#include <memory>
 #include <span>
+#include <vector>
 #include <string_view>
 
 #include "bifs/scene/scene_graph.hpp"
@@ -43,6 +46,15 @@ class CommandSink {
   virtual void route_replace(const Route& route) = 0;
 };
 
+// The coding view of a PROTO's interface: one FieldSpec per interface field (ALL order; node
+// fields coded in SFWorldNode) and the fields of each id mode. Kept across AUs.
+struct ProtoFields {
+  std::vector<FieldSpec> specs;
+  std::vector<std::uint16_t> def, in, out;
+  static ProtoFields of(const Proto& proto);
+};
+using ProtoFieldCache = std::map<ProtoPtr, std::unique_ptr<ProtoFields>>;
+
 class Decoder {
  public:
   Decoder(systems::od::BifsConfig config, SceneGraph& graph, systems::ParseContext& context)
@@ -68,6 +80,7 @@ class Decoder {
   systems::ParseContext& context_;
   TraceSink trace_;
   CommandSink* sink_ = nullptr;
+  ProtoFieldCache proto_fields_;
 };
 
 }  // namespace m4f::bifs
