@@ -147,6 +147,11 @@ class FrameDecoder {
     return value;
   }
   Error error(Errc code, std::string message) const { return context_.error(code, in_.file_bit_offset(), std::move(message)); }
+  // A command the graph refused: the graph's message, located here.
+  Result<void> applied(Result<void> result) const {
+    if (result) return result;
+    return error(result.error().code, result.error().message);
+  }
   Error truncated(std::string_view what) const { return error(Errc::Truncated, fmt::format("the access unit ends inside {}", what)); }
 
   std::uint32_t read_node_id(std::string_view element) { return std::uint32_t(read(config_.node_id_bits, element)) + 1; }
@@ -206,7 +211,7 @@ class FrameDecoder {
     defs_ = &graph_.defs();
     if (sink_ != nullptr) sink_->scene_replace(content);
     if (!apply_) return {};
-    return graph_.replace_scene(std::move(content));
+    return applied(graph_.replace_scene(std::move(content)));
   }
 
   Result<void> route_list(std::vector<Route>& routes) {
@@ -296,7 +301,7 @@ class FrameDecoder {
       M4F_TRY(route_ends(route));
       if (sink_ != nullptr) sink_->route_insert(route);
       if (!apply_) return {};
-      return graph_.add_route(std::move(route));
+      return applied(graph_.add_route(std::move(route)));
     }
     M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
     if (type == 0) {
@@ -308,7 +313,7 @@ class FrameDecoder {
       M4F_TRY_ASSIGN(NodePtr child, node(children->ndt, {}));
       if (sink_ != nullptr) sink_->node_insert(*target, where, child);
       if (!apply_) return {};
-      return graph_.insert_value(*target, children->all_id, where, FieldValue(child));
+      return applied(graph_.insert_value(*target, children->all_id, where, FieldValue(child)));
     }
     M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::In, "inID"));
     if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
@@ -316,7 +321,7 @@ class FrameDecoder {
     M4F_TRY_ASSIGN(auto value, single_value(*field, single_of(field->type)));
     if (sink_ != nullptr) sink_->indexed_insert(*target, field->all_id, where, value);
     if (!apply_) return {};
-    return graph_.insert_value(*target, field->all_id, where, std::move(value));
+    return applied(graph_.insert_value(*target, field->all_id, where, std::move(value)));
   }
 
   Result<void> remove() {
@@ -335,14 +340,14 @@ class FrameDecoder {
         M4F_TRY_ASSIGN(auto where, position(16));
         if (sink_ != nullptr) sink_->indexed_delete(*target, field->all_id, where);
         if (!apply_) return {};
-        return graph_.remove_value(*target, field->all_id, where);
+        return applied(graph_.remove_value(*target, field->all_id, where));
       }
       case 3: {
         const auto id = std::uint32_t(read(config_.route_id_bits, "routeID")) + 1;
         if (in_.failed()) return truncated("RouteDelete");
         if (sink_ != nullptr) sink_->route_delete(id);
         if (!apply_) return {};
-        return graph_.delete_route(id);
+        return applied(graph_.delete_route(id));
       }
       default: return error(Errc::Invalid, "deletion type 1 is not defined");
     }
@@ -361,7 +366,7 @@ class FrameDecoder {
         sink_->route_replace(route);
       }
       if (!apply_) return {};
-      return graph_.replace_route(id, route.from, route.from_field, route.to, route.to_field);
+      return applied(graph_.replace_route(id, route.from, route.from_field, route.to, route.to_field));
     }
     const std::uint32_t id = read_node_id("nodeID");
     if (type == 0) {
@@ -371,7 +376,7 @@ class FrameDecoder {
       M4F_TRY_ASSIGN(NodePtr replacement, node(ndt("SFWorldNode"), {}));
       if (sink_ != nullptr) sink_->node_replace(*old_node, replacement);
       if (!apply_) return {};
-      return graph_.replace_node(old_node, std::move(replacement));
+      return applied(graph_.replace_node(old_node, std::move(replacement)));
     }
     M4F_TRY_ASSIGN(NodePtr target, defined(id));
     M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::In, "inID"));
@@ -379,14 +384,14 @@ class FrameDecoder {
       M4F_TRY_ASSIGN(auto value, field_value(*field));
       if (sink_ != nullptr) sink_->field_replace(*target, field->all_id, value);
       if (!apply_) return {};
-      return graph_.set_field(*target, field->all_id, std::move(value));
+      return applied(graph_.set_field(*target, field->all_id, std::move(value)));
     }
     if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
     M4F_TRY_ASSIGN(auto where, position(16));
     M4F_TRY_ASSIGN(auto value, single_value(*field, single_of(field->type)));
     if (sink_ != nullptr) sink_->indexed_replace(*target, field->all_id, where, value);
     if (!apply_) return {};
-    return graph_.replace_value(*target, field->all_id, where, std::move(value));
+    return applied(graph_.replace_value(*target, field->all_id, where, std::move(value)));
   }
 
   // ---- PROTOs (bifs.md §3 PROTOlist; GPAC gf_bifs_dec_proto_list) ----

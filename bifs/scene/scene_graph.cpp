@@ -366,7 +366,7 @@ Result<void> SceneGraph::replace_node(const NodePtr& node, NodePtr replacement) 
     std::unordered_map<const Node*, std::vector<const Node*>> parents;
     for (const NodePtr& parent : collect({root_}, Walk::Children))
       for_each_child(*parent, [&](const NodePtr& child) { parents[child.get()].push_back(parent.get()); });
-    std::unordered_set<const Node*> ancestors;
+    std::unordered_set<const Node*> ancestors{keep.get()};
     std::vector<const Node*> pending{keep.get()};
     while (!pending.empty()) {
       const Node* current = pending.back();
@@ -376,8 +376,8 @@ Result<void> SceneGraph::replace_node(const NodePtr& node, NodePtr replacement) 
     }
     for (const NodePtr& below : collect({replacement}, Walk::Children))
       if (ancestors.contains(below.get()))
-        return make_error(Errc::Invalid, fmt::format("NodeReplace: the new {} contains a parent of the node it "
-                                                     "replaces (a cycle)", replacement->type_name()));
+        return make_error(Errc::Invalid, fmt::format("NodeReplace: the new {} contains the node it replaces or a "
+                                                     "parent of it (a cycle)", replacement->type_name()));
   }
   substitute(keep, replacement, false);
   drop_routes_of(keep.get());

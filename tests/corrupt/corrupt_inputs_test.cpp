@@ -19,6 +19,7 @@
 #include <fmt/format.h>
 
 #include "apps/sample/sample_file.hpp"
+#include "bifs/decoder/decoder.hpp"
 #include "systems/core/byte_source.hpp"
 #include "systems/core/fourcc.hpp"
 #include "systems/demux/demuxer.hpp"
@@ -448,6 +449,45 @@ CORRUPT_FILE_TEST(BifsConfigTruncated, "bifsconfig-truncated.bin") {
   ASSERT_FALSE(config);
   expect_error(config.error(), this_file(),
                {Errc::Truncated, at_byte(0), "BIFSConfig", "3 bytes are too few for a version 1 BIFSConfig"});
+}
+
+// BIFS inputs the fuzz target found, in its framing: two config bytes, then AUs separated by
+// 0xA5 (tests/fuzz/fuzz_bifs.cpp). Each once leaked a reference cycle of nodes; run under ASan
+// (make asan-test), LeakSanitizer checks that no node outlives the graph.
+void decode_fuzz_framed_bifs(const std::string& path) {
+  const auto data = bytes_of(path);
+  ASSERT_GE(data.size(), 3u);
+  systems::od::BifsConfig config;
+  config.version = (data[0] & 0x80) != 0 ? 2 : 1;
+  config.node_id_bits = data[0] & 0x1F;
+  config.route_id_bits = data[1] & 0x1F;
+  config.proto_id_bits = (data[1] >> 5) & 0x07;
+  config.use_predictive_mf_field = (data[0] & 0x40) != 0;
+  bifs::SceneGraph graph;
+  ParseContext context({}, Strictness::Normal, path);
+  bifs::Decoder decoder(config, graph, context);
+  const std::span<const std::uint8_t> rest(data.data() + 2, data.size() - 2);
+  std::size_t start = 0;
+  std::uint32_t au = 0;
+  unsigned errors = 0;
+  for (std::size_t i = 0; i <= rest.size(); ++i) {
+    if (i < rest.size() && rest[i] != 0xA5) continue;
+    auto decoded = decoder.decode_access_unit(rest.subspan(start, i - start), ++au);
+    if (!decoded) {
+      ++errors;
+      EXPECT_NE(decoded.error().describe().find("BIFS AU"), std::string::npos) << decoded.error().describe();
+    }
+    start = i + 1;
+  }
+  EXPECT_GT(errors, 0u);
+}
+
+CORRUPT_FILE_TEST(BifsEventInValueMakesACycle, "bifs-eventin-value-makes-a-cycle.fuzz") {
+  decode_fuzz_framed_bifs(this_file());
+}
+
+CORRUPT_FILE_TEST(BifsNodeReplaceContainsItself, "bifs-node-replace-contains-itself.fuzz") {
+  decode_fuzz_framed_bifs(this_file());
 }
 
 CORRUPT_FILE_TEST(SlHeaderTruncated, "sl-header-truncated.bin") {
