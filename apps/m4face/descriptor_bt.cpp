@@ -50,8 +50,8 @@ void bifs_config(Lines& out, const std::vector<std::uint8_t>& bytes, std::uint8_
 void es_descriptor(Lines& out, const od::EsDescriptor& esd, const std::string& mux_file) {
   out.open("ES_Descriptor {");
   out.line(fmt::format("ES_ID {}", esd.es_id));
-  if (esd.ocr_es_id) out.line(fmt::format("OCR_ES_ID {}", *esd.ocr_es_id));
   if (esd.depends_on_es_id) out.line(fmt::format("dependsOn_ES_ID {}", *esd.depends_on_es_id));
+  if (esd.ocr_es_id) out.line(fmt::format("OCR_ES_ID {}", *esd.ocr_es_id));
   const od::DecoderConfig& dc = esd.decoder_config;
   out.open("decConfigDescr DecoderConfigDescriptor {");
   out.line(fmt::format("objectTypeIndication {}", dc.object_type_indication));

@@ -38,14 +38,18 @@ struct SceneOptions {
 // the commands' node IDs live in, for command buffers printed along the way.
 class BtCommandSink final : public bifs::CommandSink {
  public:
-  BtCommandSink(bifs::BtWriter& writer, bifs::BtDumpFramer* framer, const bifs::DefTable*& defs, const bifs::DefTable& graph_defs)
-      : writer_(writer), framer_(framer), defs_(defs), graph_defs_(graph_defs) {}
+  BtCommandSink(bifs::BtWriter& writer, bifs::BtDumpFramer* framer, const bifs::DefTable*& defs,
+                const bifs::DefTable& graph_defs, const std::vector<bifs::Route>*& routes,
+                const std::vector<bifs::Route>& graph_routes)
+      : writer_(writer), framer_(framer), defs_(defs), graph_defs_(graph_defs), routes_(routes), graph_routes_(graph_routes) {}
 
   void scene_replace(const bifs::SceneContent& content) override {
     before(bifs::BtDumpFramer::Command::SceneReplace);
     defs_ = &content.defs;
+    routes_ = &content.routes;
     writer_.scene_replace(content.protos, content.root, content.routes, framer_ == nullptr || framer_->scene_keyword());
     defs_ = &graph_defs_;
+    routes_ = &graph_routes_;
     after();
   }
   void node_insert(const bifs::Node& parent, bifs::MfPosition position, const bifs::NodePtr& node) override {
@@ -61,11 +65,11 @@ class BtCommandSink final : public bifs::CommandSink {
     else writer_.route_insert(route);
     after();
   }
-  void node_delete(const bifs::Node& target) override { other([&] { writer_.node_delete(target); }); }
+  void node_delete(const bifs::Node& target, bool extended) override { other([&] { writer_.node_delete(target, extended); }); }
   void indexed_delete(const bifs::Node& target, std::size_t field, bifs::MfPosition position) override {
     other([&] { writer_.indexed_delete(target, field, position); });
   }
-  void route_delete(std::uint32_t id) override { other([&] { writer_.route_delete(id, {}); }); }
+  void route_delete(std::uint32_t id, std::string_view name) override { other([&] { writer_.route_delete(id, name); }); }
   void node_replace(const bifs::Node& target, const bifs::NodePtr& node) override {
     other([&] { writer_.node_replace(target, node); });
   }
@@ -77,6 +81,17 @@ class BtCommandSink final : public bifs::CommandSink {
     other([&] { writer_.indexed_replace(target, field, position, value); });
   }
   void route_replace(const bifs::Route& route) override { other([&] { writer_.route_replace(route); }); }
+  void proto_insert(const std::vector<bifs::ProtoPtr>& protos) override { other([&] { writer_.proto_insert(protos); }); }
+  void proto_delete(const std::vector<std::uint32_t>& ids) override { other([&] { writer_.proto_delete(ids); }); }
+  void proto_delete_all() override { other([&] { writer_.proto_delete_all(); }); }
+  void global_qp(const bifs::NodePtr& node) override { other([&] { writer_.global_qp(node); }); }
+  void multiple_replace(const bifs::Node& target, const std::vector<std::pair<std::size_t, bifs::FieldValue>>& fields) override {
+    other([&] { writer_.multiple_replace(target, fields); });
+  }
+  void multiple_indexed_replace(const bifs::Node& target, std::size_t field,
+                                const std::vector<std::pair<std::int32_t, bifs::FieldValue>>& items) override {
+    other([&] { writer_.multiple_indexed_replace(target, field, items); });
+  }
 
  private:
   template <class Write>
@@ -95,6 +110,8 @@ class BtCommandSink final : public bifs::CommandSink {
   bifs::BtDumpFramer* framer_;
   const bifs::DefTable*& defs_;
   const bifs::DefTable& graph_defs_;
+  const std::vector<bifs::Route>*& routes_;
+  const std::vector<bifs::Route>& graph_routes_;
 };
 
 json value_json(const bifs::FieldValue& value);
@@ -194,18 +211,21 @@ int run_scene(const SceneOptions& options) {
   // Conditional buffers are printed by decoding them where their node is written.
   bifs::Decoder* current_decoder = nullptr;
   const bifs::DefTable* current_defs = &graph.defs();
+  const std::vector<bifs::Route>* current_routes = &graph.routes();
   bifs::BtWriterOptions writer_options;
   writer_options.command_buffer = [&](bifs::BtWriter& out, const bifs::CommandBuffer& buffer) {
     if (current_decoder == nullptr) return;
     bifs::DefTable defs = *current_defs;
+    const std::vector<bifs::Route> routes = *current_routes;
     const bifs::DefTable* nested_defs = &defs;
-    BtCommandSink nested(out, nullptr, nested_defs, defs);
-    auto described = current_decoder->describe_command_buffer(buffer.bytes, defs, nested);
+    const std::vector<bifs::Route>* nested_routes = &routes;
+    BtCommandSink nested(out, nullptr, nested_defs, defs, nested_routes, routes);
+    auto described = current_decoder->describe_command_buffer(buffer.bytes, defs, routes, nested);
     if (!described) std::fprintf(stderr, "m4face scene: %s\n", described.error().describe().c_str());
   };
   bifs::BtWriter writer(writer_options);
   bifs::BtDumpFramer framer(writer, unsigned(decoders.size()), od_streams);
-  BtCommandSink sink(writer, &framer, current_defs, graph.defs());
+  BtCommandSink sink(writer, &framer, current_defs, graph.defs(), current_routes, graph.routes());
   const bool dump_commands = options.commands && options.format == "bt";
   if (dump_commands) {
     if (auto iod = demuxer->initial_object_descriptor()) writer.raw(bt_object_descriptor(*iod, 0) + "\n");

@@ -122,10 +122,27 @@ class FrameDecoder {
       : config_(config), graph_(graph), context_(context), trace_(trace), sink_(sink), proto_fields_(proto_fields),
         in_(bytes, base) {}
 
-  // Commands are told to the sink only, not applied; node IDs resolve in `defs`.
-  void dry_run(DefTable& defs) {
+  void set_global_quantizer(const NodePtr& node) {
+    global_quantizer_ = node;
+    if (node) quant_.set_global(QuantizationParameters::from_node(*node));
+  }
+  const NodePtr& global_quantizer() const { return global_quantizer_; }
+
+  // Commands are told to the sink only, not applied; node and route IDs resolve in `defs` and
+  // `routes`.
+  void dry_run(DefTable& defs, const std::vector<Route>& routes) {
     apply_ = false;
     defs_ = &defs;
+    routes_ = &routes;
+  }
+
+  std::string_view route_name(std::uint32_t id) const {
+    if (routes_ != nullptr) {
+      for (const Route& route : *routes_) if (route.id == id) return route.name;
+      return {};
+    }
+    const Route* route = graph_.find_route(id);
+    return route != nullptr ? std::string_view(route->name) : std::string_view();
   }
 
   Result<void> frame() {
@@ -289,7 +306,7 @@ class FrameDecoder {
   Result<void> insert() {
     ScopedPath path(context_, "Insert");
     const auto type = unsigned(read(2, "type"));
-    if (type == 1) return error(Errc::Unsupported, "extended BIFS updates are not decoded yet");
+    if (type == 1) return extended_update();
     if (type == 3) {
       Route route;
       if (read(1, "isDEF") != 0) {
@@ -324,13 +341,128 @@ class FrameDecoder {
     return applied(graph_.insert_value(*target, field->all_id, where, std::move(value)));
   }
 
+  // Extended updates (GPAC BD_DecExtendedUpdate) [medium].
+  Result<void> extended_update() {
+    const auto type = unsigned(read(8, "extType"));
+    switch (type) {
+      case 0: {
+        std::vector<ProtoPtr> protos;
+        proto_scopes_.push_back(&graph_.protos());
+        auto decoded = proto_list(protos);
+        proto_scopes_.pop_back();
+        M4F_TRY(decoded);
+        if (sink_ != nullptr) sink_->proto_insert(protos);
+        if (!apply_) return {};
+        for (auto& proto : protos) M4F_TRY(applied(graph_.add_proto(std::move(proto))));
+        return {};
+      }
+      case 1: {
+        std::vector<std::uint32_t> ids;
+        if (read(1, "isList") != 0) {
+          while (read(1, "moreProto") != 0 && !in_.failed()) {
+            if (ids.size() >= kMaxProtosPerList) return error(Errc::LimitExceeded, "too many PROTO IDs");
+            ids.push_back(std::uint32_t(read(config_.proto_id_bits, "protoID")));
+          }
+        } else {
+          const auto bits = unsigned(read(5, "nbBits"));
+          const auto count = read(bits, "count");
+          if (count > in_.bits_left()) return error(Errc::Invalid, "PROTO ID count exceeds the bits left");
+          for (std::uint64_t i = 0; i < count; ++i) ids.push_back(std::uint32_t(read(config_.proto_id_bits, "protoID")));
+        }
+        if (in_.failed()) return truncated("ProtoDelete");
+        if (sink_ != nullptr) sink_->proto_delete(ids);
+        if (!apply_) return {};
+        for (auto id : ids) (void)graph_.delete_proto(id);  // unknown IDs are ignored, as GPAC does
+        return {};
+      }
+      case 2:
+        if (sink_ != nullptr) sink_->proto_delete_all();
+        if (apply_) graph_.delete_all_protos();
+        return {};
+      case 3: return multiple_indexed_replace();
+      case 4: return multiple_replace();
+      case 5: {
+        M4F_TRY_ASSIGN(NodePtr node, node(ndt("SFWorldNode"), {}));
+        if (sink_ != nullptr) sink_->global_qp(node);
+        if (!apply_) return {};
+        if (node && !node->is_proto_instance() && node->type_name() == "QuantizationParameter") {
+          global_quantizer_ = node;
+          quant_.set_global(QuantizationParameters::from_node(*node));
+        } else {
+          global_quantizer_.reset();
+          quant_.set_global(std::nullopt);
+        }
+        return {};
+      }
+      case 6: {
+        M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
+        if (sink_ != nullptr) sink_->node_delete(*target, true);
+        if (apply_) graph_.delete_node(target);
+        return {};
+      }
+      default:
+        return error(Errc::Unsupported, fmt::format("extended update {} is not decoded", type));
+    }
+  }
+
+  Result<void> multiple_indexed_replace() {
+    M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
+    M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::In, "inID"));
+    if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
+    const auto position_bits = unsigned(read(5, "lenpos"));
+    const auto count_bits = unsigned(read(5, "lennum"));
+    const auto count = read(count_bits, "count");
+    if (in_.failed()) return truncated("MultipleIndexedReplace");
+    if (count > in_.bits_left()) return error(Errc::Invalid, "MultipleIndexedReplace count exceeds the bits left");
+    std::vector<std::pair<std::int32_t, FieldValue>> items;
+    for (std::uint64_t i = 0; i < count; ++i) {
+      const auto position = std::int32_t(read(position_bits, "position"));
+      M4F_TRY_ASSIGN(auto value, single_value(*field, single_of(field->type)));
+      items.emplace_back(position, std::move(value));
+    }
+    if (sink_ != nullptr) sink_->multiple_indexed_replace(*target, field->all_id, items);
+    if (!apply_) return {};
+    for (auto& [position, value] : items) {
+      M4F_TRY(applied(graph_.replace_value(*target, field->all_id, MfPosition::at(std::uint32_t(position)), std::move(value))));
+    }
+    return {};
+  }
+
+  Result<void> multiple_replace() {
+    M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
+    const NodeFields fields(*target, proto_fields_);
+    std::vector<std::pair<std::size_t, FieldValue>> values;
+    const auto decode = [&](const FieldSpec& field) -> Result<void> {
+      ScopedPath path(context_, std::string(field.name));
+      M4F_TRY_ASSIGN(auto value, field_value(field));
+      values.emplace_back(field.all_id, std::move(value));
+      return {};
+    };
+    if (read(1, "isMask") != 0) {
+      for (std::size_t id = 0; id < fields.count(Mode::Def); ++id) {
+        if (read(1, "Mask") != 0) M4F_TRY(decode(*fields.by(Mode::Def, id)));
+      }
+    } else {
+      while (read(1, "end") == 0) {
+        if (in_.failed()) return truncated("MultipleReplace");
+        M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::Def, "field"));
+        M4F_TRY(decode(*field));
+      }
+    }
+    if (in_.failed()) return truncated("MultipleReplace");
+    if (sink_ != nullptr) sink_->multiple_replace(*target, values);
+    if (!apply_) return {};
+    for (auto& [index, value] : values) M4F_TRY(applied(graph_.set_field(*target, index, std::move(value))));
+    return {};
+  }
+
   Result<void> remove() {
     ScopedPath path(context_, "Delete");
     const auto type = unsigned(read(2, "type"));
     switch (type) {
       case 0: {
         M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
-        if (sink_ != nullptr) sink_->node_delete(*target);
+        if (sink_ != nullptr) sink_->node_delete(*target, false);
         if (apply_) graph_.delete_node(target);
         return {};
       }
@@ -345,7 +477,7 @@ class FrameDecoder {
       case 3: {
         const auto id = std::uint32_t(read(config_.route_id_bits, "routeID")) + 1;
         if (in_.failed()) return truncated("RouteDelete");
-        if (sink_ != nullptr) sink_->route_delete(id);
+        if (sink_ != nullptr) sink_->route_delete(id, route_name(id));
         if (!apply_) return {};
         return applied(graph_.delete_route(id));
       }
@@ -362,7 +494,7 @@ class FrameDecoder {
       M4F_TRY(route_ends(route));
       if (sink_ != nullptr) {
         route.id = id;
-        if (const Route* old = graph_.find_route(id)) route.name = old->name;
+        route.name = std::string(route_name(id));
         sink_->route_replace(route);
       }
       if (!apply_) return {};
@@ -912,6 +1044,7 @@ class FrameDecoder {
   CommandSink* sink_;
   ProtoFieldCache& proto_fields_;
   bool apply_ = true;
+  const std::vector<Route>* routes_ = nullptr;  // dry runs: the routes IDs name
   // PROTO declarations being decoded (innermost last): their interface gives IS fields, and the
   // scopes in which instances find their PROTO.
   std::vector<Proto*> proto_stack_;
@@ -920,6 +1053,7 @@ class FrameDecoder {
   DefTable* defs_ = &graph_.defs();
   bool use_names_ = graph_.use_names();
   QuantizerStack quant_;
+  NodePtr global_quantizer_;
   QuantState qstate_;
   QuantOptions options_;
   const QuantizationParameters* float_qp_ = nullptr;  // the QP of the value being read
@@ -930,10 +1064,11 @@ class FrameDecoder {
 
 }  // namespace
 
-Result<void> Decoder::describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs, CommandSink& sink) {
+Result<void> Decoder::describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs,
+                                              const std::vector<Route>& routes, CommandSink& sink) {
   ScopedPath path(context_, "SFCommandBuffer");
   FrameDecoder frame(config_, graph_, context_, trace_, &sink, proto_fields_, buffer, 0);
-  frame.dry_run(defs);
+  frame.dry_run(defs, routes);
   return frame.frame();
 }
 
@@ -941,7 +1076,10 @@ Result<void> Decoder::decode_access_unit(std::span<const std::uint8_t> access_un
                                          std::uint64_t base_bit_offset) {
   ScopedPath path(context_, fmt::format("BIFS AU {}", au_number));
   FrameDecoder frame(config_, graph_, context_, trace_, sink_, proto_fields_, access_unit, base_bit_offset);
-  return frame.frame();
+  frame.set_global_quantizer(global_quantizer_);
+  auto decoded = frame.frame();
+  global_quantizer_ = frame.global_quantizer();
+  return decoded;
 }
 
 }  // namespace m4f::bifs

@@ -37,13 +37,21 @@ class CommandSink {
   virtual void node_insert(const Node& parent, MfPosition position, const NodePtr& node) = 0;
   virtual void indexed_insert(const Node& target, std::size_t field, MfPosition position, const FieldValue& value) = 0;
   virtual void route_insert(const Route& route) = 0;
-  virtual void node_delete(const Node& target) = 0;
+  virtual void node_delete(const Node& target, bool extended) = 0;  // extended: NodeDeleteEx
   virtual void indexed_delete(const Node& target, std::size_t field, MfPosition position) = 0;
-  virtual void route_delete(std::uint32_t id) = 0;
+  virtual void route_delete(std::uint32_t id, std::string_view name) = 0;
   virtual void node_replace(const Node& target, const NodePtr& node) = 0;
   virtual void field_replace(const Node& target, std::size_t field, const FieldValue& value) = 0;
   virtual void indexed_replace(const Node& target, std::size_t field, MfPosition position, const FieldValue& value) = 0;
   virtual void route_replace(const Route& route) = 0;
+  // Extended updates (bifs.md §3, Insert type 1).
+  virtual void proto_insert(const std::vector<ProtoPtr>& protos) = 0;
+  virtual void proto_delete(const std::vector<std::uint32_t>& ids) = 0;
+  virtual void proto_delete_all() = 0;
+  virtual void global_qp(const NodePtr& node) = 0;
+  virtual void multiple_replace(const Node& target, const std::vector<std::pair<std::size_t, FieldValue>>& fields) = 0;
+  virtual void multiple_indexed_replace(const Node& target, std::size_t field,
+                                        const std::vector<std::pair<std::int32_t, FieldValue>>& items) = 0;
 };
 
 // The coding view of a PROTO's interface: one FieldSpec per interface field (ALL order; node
@@ -69,8 +77,9 @@ class Decoder {
                                            std::uint64_t base_bit_offset = 0);
 
   // Tells `sink` the commands of an SFCommandBuffer (Conditional.buffer) without applying them,
-  // resolving node IDs in `defs` (the DEF table of the scene the buffer belongs to).
-  systems::Result<void> describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs, CommandSink& sink);
+  // resolving node IDs in `defs` and route IDs in `routes` (those of the scene the buffer belongs to).
+  systems::Result<void> describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs,
+                                                const std::vector<Route>& routes, CommandSink& sink);
 
   const systems::od::BifsConfig& config() const { return config_; }
 
@@ -81,6 +90,7 @@ class Decoder {
   TraceSink trace_;
   CommandSink* sink_ = nullptr;
   ProtoFieldCache proto_fields_;
+  NodePtr global_quantizer_;  // GlobalQuantizer: a scene-wide QP that outlives its AU
 };
 
 }  // namespace m4f::bifs
