@@ -18,7 +18,7 @@ add_library(m4face_bifs STATIC
   tables/node_tables.cpp
   ${M4FACE_BIFS_TABLES_INC}
   scene/field_value.cpp scene/node.cpp scene/scene_graph.cpp scene/traverse.cpp
-  decoder/decoder.cpp
+  decoder/decoder.cpp decoder/script_coding.cpp
   quant/quantizer.cpp
   text/bt_writer.cpp)
 add_library(m4face::bifs ALIAS m4face_bifs)

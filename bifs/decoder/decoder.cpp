@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "bifs/decoder/script_coding.hpp"
 #include "bifs/quant/quantizer.hpp"
 #include "systems/core/bit_reader.hpp"
 
@@ -38,12 +39,23 @@ bool is_node_field(FieldType type) { return single_of(type) == FieldType::SFNode
 
 }  // namespace
 
-ProtoFields ProtoFields::of(const Proto& proto) {
+ProtoFields ProtoFields::of(const Proto& proto) { return of_declarations({}, proto.interface); }
+
+ProtoFields ProtoFields::of_script(const Node& script) { return of_declarations(script.spec().fields, script.script_fields()); }
+
+ProtoFields ProtoFields::of_declarations(std::span<const FieldSpec> table, const std::vector<FieldDecl>& declared) {
   ProtoFields fields;
+  for (const FieldSpec& spec : table) {
+    const auto index = std::uint16_t(fields.specs.size());
+    if (spec.def_id != kNoId) fields.def.push_back(index);
+    if (spec.in_id != kNoId) fields.in.push_back(index);
+    if (spec.out_id != kNoId) fields.out.push_back(index);
+    fields.specs.push_back(spec);
+  }
   const auto world = ndt_by_name("SFWorldNode");
-  for (std::size_t i = 0; i < proto.interface.size(); ++i) {
-    const FieldDecl& decl = proto.interface[i];
-    const auto index = std::uint16_t(i);
+  for (std::size_t i = 0; i < declared.size(); ++i) {
+    const FieldDecl& decl = declared[i];
+    const auto index = std::uint16_t(table.size() + i);
     const bool def = decl.event == EventKind::Field || decl.event == EventKind::ExposedField;
     const bool in = decl.event == EventKind::EventIn || decl.event == EventKind::ExposedField;
     const bool out = decl.event == EventKind::EventOut || decl.event == EventKind::ExposedField;
@@ -76,42 +88,48 @@ class NodeFields {
   NodeFields(const Node& node, ProtoFieldCache& cache) {
     if (!node.is_proto_instance()) {
       spec_ = &node.spec();
+      if (!spec_->script_coding || node.script_fields().empty()) return;
+      // A Script's declared fields follow its table fields in every mode (GPAC's script fields).
+      script_ = std::make_shared<ProtoFields>(ProtoFields::of_script(node));
       return;
     }
     auto& slot = cache[node.proto()];
     if (!slot) slot = std::make_unique<ProtoFields>(ProtoFields::of(*node.proto()));
     proto_ = slot.get();
   }
-  std::size_t all_count() const { return spec_ != nullptr ? spec_->fields.size() : proto_->specs.size(); }
+  std::size_t all_count() const { return list_all() ? list_all()->specs.size() : spec_->fields.size(); }
   std::size_t count(Mode mode) const {
-    if (spec_ != nullptr) return mode == Mode::Def ? spec_->def_count : mode == Mode::In ? spec_->in_count : spec_->out_count;
+    if (list_all() == nullptr) return mode == Mode::Def ? spec_->def_count : mode == Mode::In ? spec_->in_count : spec_->out_count;
     return ids(mode).size();
   }
   unsigned bits(Mode mode) const {
-    if (spec_ != nullptr) return mode == Mode::Def ? spec_->def_bits : mode == Mode::In ? spec_->in_bits : spec_->out_bits;
+    if (list_all() == nullptr) return mode == Mode::Def ? spec_->def_bits : mode == Mode::In ? spec_->in_bits : spec_->out_bits;
     return id_bits(ids(mode).size());
   }
   unsigned all_bits() const { return id_bits(all_count()); }
   const FieldSpec* by(Mode mode, std::uint64_t id) const {
-    if (spec_ != nullptr) {
+    if (list_all() == nullptr) {
       const auto narrow = std::uint16_t(id);
       if (narrow != id) return nullptr;
       return mode == Mode::Def ? spec_->field_by_def(narrow) : mode == Mode::In ? spec_->field_by_in(narrow) : spec_->field_by_out(narrow);
     }
     const auto& list = ids(mode);
-    return id < list.size() ? &proto_->specs[list[id]] : nullptr;
+    return id < list.size() ? &list_all()->specs[list[id]] : nullptr;
   }
   const FieldSpec* by_all(std::uint64_t index) const {
     if (index >= all_count()) return nullptr;
-    return spec_ != nullptr ? &spec_->fields[index] : &proto_->specs[index];
+    return list_all() == nullptr ? &spec_->fields[index] : &list_all()->specs[index];
   }
 
  private:
+  const ProtoFields* list_all() const { return proto_ != nullptr ? proto_ : script_.get(); }
   const std::vector<std::uint16_t>& ids(Mode mode) const {
-    return mode == Mode::Def ? proto_->def : mode == Mode::In ? proto_->in : proto_->out;
+    const ProtoFields* fields = list_all();
+    return mode == Mode::Def ? fields->def : mode == Mode::In ? fields->in : fields->out;
   }
   const NodeSpec* spec_ = nullptr;
   const ProtoFields* proto_ = nullptr;
+  std::shared_ptr<const ProtoFields> script_;
 };
 
 class FrameDecoder {
@@ -513,7 +531,7 @@ class FrameDecoder {
     M4F_TRY_ASSIGN(NodePtr target, defined(id));
     M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::In, "inID"));
     if (type == 1) {
-      M4F_TRY_ASSIGN(auto value, field_value(*field));
+      M4F_TRY_ASSIGN(auto value, field_value_for(target, *field));
       if (sink_ != nullptr) sink_->field_replace(*target, field->all_id, value);
       if (!apply_) return {};
       return applied(graph_.set_field(*target, field->all_id, std::move(value)));
@@ -521,6 +539,12 @@ class FrameDecoder {
     if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
     M4F_TRY_ASSIGN(auto where, position(16));
     M4F_TRY_ASSIGN(auto value, single_value(*field, single_of(field->type)));
+    // GPAC replaces the last item when the index is past the end.
+    const std::size_t size = std::visit([](const auto& v) -> std::size_t {
+      if constexpr (is_mf_v<std::decay_t<decltype(v)>>) return v.size();
+      else return 0;
+    }, target->value(field->all_id));
+    if (where.kind == MfPosition::Kind::Index && size > 0 && where.index >= size) where = MfPosition::at(std::uint32_t(size - 1));
     if (sink_ != nullptr) sink_->indexed_replace(*target, field->all_id, where, value);
     if (!apply_) return {};
     return applied(graph_.replace_value(*target, field->all_id, where, std::move(value)));
@@ -713,7 +737,6 @@ class FrameDecoder {
       if (in_.failed()) return truncated("a DEF");
       defs_->define(created, id, std::move(name));
     }
-    if (spec.script_coding) return error(Errc::Unsupported, "Script field coding is not decoded yet");
     M4F_TRY(node_body(created, spec.name == "FDP", spec.name == "Coordinate" || spec.name == "Coordinate2D"));
     return created;
   }
@@ -995,6 +1018,7 @@ class FrameDecoder {
         M4F_TRY_ASSIGN(NodePtr child, node(field.ndt, slot));
         return FieldValue(std::move(child));
       }
+      case FieldType::SFScript: return script_value(slot);
       default:
         return error(Errc::Unsupported, fmt::format("{} field coding is not decoded yet", field_type_name(type)));
     }
@@ -1002,6 +1026,33 @@ class FrameDecoder {
 
   // A float component coded natively: 32-bit IEEE, or the efficient form when the active QP
   // asks for it (bifs.md §5.2). A bad efficient float sets the reader's error flag.
+  // A Script url item: the script's declared fields, then its token-coded source (GPAC
+  // script_dec.c; bifs/decoder/script_coding.hpp).
+  Result<FieldValue> script_value(const NodeSlot& slot) {
+    if (!slot.owner || slot.owner->is_proto_instance() || !slot.owner->spec().script_coding) {
+      return error(Errc::Invalid, "an SFScript value outside a Script node");
+    }
+    Node& script = *slot.owner;
+    ScriptDecodeHooks hooks;
+    hooks.trace = trace_;
+    hooks.read_field_value = [&](FieldType type, std::size_t index) -> Result<FieldValue> {
+      FieldDecl decl{"", type, EventKind::Field, empty_value(type)};
+      FieldSpec spec = declared_field_spec(decl);
+      spec.all_id = std::uint16_t(index);
+      return field_value(spec);
+    };
+    if (!proto_stack_.empty()) {
+      Proto* proto = proto_stack_.back();
+      hooks.proto_field_count = std::uint32_t(proto->interface.size());
+      hooks.bind_is = [proto, owner = slot.owner](std::size_t field, std::uint32_t proto_field) -> Result<void> {
+        proto->is_bindings.push_back(IsBinding{owner, std::uint16_t(field), std::uint16_t(proto_field)});
+        return {};
+      };
+    }
+    M4F_TRY_ASSIGN(auto source, decode_script_value(in_, script, hooks, context_));
+    return FieldValue(std::move(source));
+  }
+
   float read_float(std::string_view element) {
     if (float_qp_ == nullptr || !float_qp_->use_efficient_coding) {
       return std::bit_cast<float>(std::uint32_t(read(32, element)));

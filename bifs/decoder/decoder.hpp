@@ -60,6 +60,9 @@ struct ProtoFields {
   std::vector<FieldSpec> specs;
   std::vector<std::uint16_t> def, in, out;
   static ProtoFields of(const Proto& proto);
+  // A Script node: its table fields, then its declared fields.
+  static ProtoFields of_script(const Node& script);
+  static ProtoFields of_declarations(std::span<const FieldSpec> table, const std::vector<FieldDecl>& declared);
 };
 using ProtoFieldCache = std::map<ProtoPtr, std::unique_ptr<ProtoFields>>;
 

@@ -20,3 +20,6 @@ target_link_libraries(bifs_quant_tests PRIVATE m4face::bifs)
 
 m4face_add_test(bt_writer_tests ../bt_writer_test.cpp)
 target_link_libraries(bt_writer_tests PRIVATE m4face::bifs)
+
+m4face_add_test(bifs_script_tests ../bifs_script_test.cpp)
+target_link_libraries(bifs_script_tests PRIVATE m4face::bifs)
