@@ -216,3 +216,17 @@ NodePtr DefTable::find_by_name(std::string_view name) const {
 }
 
 }  // namespace m4f::bifs
+
+namespace m4f::bifs {
+
+void Node::clear_script_node_fields() {
+  const std::size_t first = spec_ != nullptr ? spec_->fields.size() : 0;
+  for (std::size_t i = first; i < values_.size(); ++i) {
+    if (single_of(type_of(values_[i])) == FieldType::SFNode) values_[i] = empty_value(type_of(values_[i]));
+  }
+  for (auto& decl : script_fields_) {
+    if (single_of(decl.type) == FieldType::SFNode) decl.default_value = empty_value(decl.type);
+  }
+}
+
+}  // namespace m4f::bifs

@@ -137,6 +137,8 @@ class Node {
   // Script nodes only (spec().script_coding): declares one more field with its default value.
   systems::Result<void> add_script_field(FieldDecl decl);
   const std::vector<FieldDecl>& script_fields() const { return script_fields_; }
+  // Drops the nodes a Script's declared fields hold (SceneGraph's teardown of reference cycles).
+  void clear_script_node_fields();
 
   // PROTO instances: the expanded copy of the body, with IS-bound fields holding this instance's
   // values, and the body routes between those copies. Empty for EXTERNPROTO instances.

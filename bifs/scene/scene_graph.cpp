@@ -83,7 +83,13 @@ std::string field_label(const Node& node, std::size_t field) {
 SceneGraph::SceneGraph(systems::Limits limits)
     : limits_(limits), counter_(std::make_shared<Node::Counter>()) {}
 
-SceneGraph::~SceneGraph() = default;
+// Script fields may hold nodes that hold the Script (VRML scripts point at their ancestors), a
+// reference cycle: the graph breaks them when it goes.
+SceneGraph::~SceneGraph() {
+  for (const auto& weak : scripts_) {
+    if (const NodePtr script = weak.lock()) script->clear_script_node_fields();
+  }
+}
 
 std::uint64_t SceneGraph::node_count() const { return counter_->live; }
 
@@ -91,7 +97,16 @@ Result<NodePtr> SceneGraph::create_node(NodeTag tag) {
   if (tag >= bifs::node_count()) return make_error(Errc::Invalid, fmt::format("no node type has tag {}", tag));
   if (counter_->live >= limits_.max_node_count)
     return make_error(Errc::LimitExceeded, fmt::format("more than {} nodes", limits_.max_node_count));
-  return std::make_shared<Node>(Node::Key{}, node(tag), counter_);
+  NodePtr created = std::make_shared<Node>(Node::Key{}, node(tag), counter_);
+  if (created->spec().script_coding) {
+    if (scripts_.size() >= 64 && scripts_.size() >= 2 * live_scripts_) {
+      std::erase_if(scripts_, [](const std::weak_ptr<Node>& weak) { return weak.expired(); });
+      live_scripts_ = scripts_.size();
+    }
+    scripts_.push_back(created);
+    ++live_scripts_;
+  }
+  return created;
 }
 
 Result<NodePtr> SceneGraph::create_node(std::string_view type_name) {

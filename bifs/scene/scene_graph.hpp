@@ -166,6 +166,8 @@ class SceneGraph {
   std::vector<Observer> observers_;
   ObserverId next_observer_ = 1;
   std::uint32_t notifying_ = 0;  // nesting of notify(); observers are compacted at 0
+  std::vector<std::weak_ptr<Node>> scripts_;  // every Script created, to break cycles at the end
+  std::size_t live_scripts_ = 0;
 };
 
 // Checks a route against its nodes' fields: indices, event kinds and types.
