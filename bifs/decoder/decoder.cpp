@@ -1,5 +1,6 @@
 #include "bifs/decoder/decoder.hpp"
 
+#include <array>
 #include <bit>
 #include <cmath>
 #include <optional>
@@ -955,40 +956,24 @@ class FrameDecoder {
       case FieldType::SFFloat: return FieldValue(read_float("SFFloat"));
       case FieldType::SFTime: return FieldValue(std::bit_cast<double>(read(64, "SFTime")));
       case FieldType::SFVec2f: {
-        Vec2f v;
-        v.x = read_float("SFVec2f");
-        v.y = read_float("SFVec2f");
-        return FieldValue(v);
+        const auto v = read_floats<2>("SFVec2f");
+        return FieldValue(Vec2f{v[0], v[1]});
       }
       case FieldType::SFVec3f: {
-        Vec3f v;
-        v.x = read_float("SFVec3f");
-        v.y = read_float("SFVec3f");
-        v.z = read_float("SFVec3f");
-        return FieldValue(v);
+        const auto v = read_floats<3>("SFVec3f");
+        return FieldValue(Vec3f{v[0], v[1], v[2]});
       }
       case FieldType::SFColor: {
-        Color c;
-        c.r = read_float("SFColor");
-        c.g = read_float("SFColor");
-        c.b = read_float("SFColor");
-        return FieldValue(c);
+        const auto v = read_floats<3>("SFColor");
+        return FieldValue(Color{v[0], v[1], v[2]});
       }
       case FieldType::SFVec4f: {
-        Vec4f v;
-        v.x = read_float("SFVec4f");
-        v.y = read_float("SFVec4f");
-        v.z = read_float("SFVec4f");
-        v.w = read_float("SFVec4f");
-        return FieldValue(v);
+        const auto v = read_floats<4>("SFVec4f");
+        return FieldValue(Vec4f{v[0], v[1], v[2], v[3]});
       }
       case FieldType::SFRotation: {
-        Rotation r;
-        r.x = read_float("SFRotation");
-        r.y = read_float("SFRotation");
-        r.z = read_float("SFRotation");
-        r.angle = read_float("SFRotation");
-        return FieldValue(r);
+        const auto v = read_floats<4>("SFRotation");
+        return FieldValue(Rotation{v[0], v[1], v[2], v[3]});
       }
       case FieldType::SFString: {
         M4F_TRY_ASSIGN(auto text, read_string());
@@ -1022,6 +1007,14 @@ class FrameDecoder {
       default:
         return error(Errc::Unsupported, fmt::format("{} field coding is not decoded yet", field_type_name(type)));
     }
+  }
+
+  // The components of a vector value, read in order.
+  template <std::size_t N>
+  std::array<float, N> read_floats(std::string_view element) {
+    std::array<float, N> components{};
+    for (float& component : components) component = read_float(element);
+    return components;
   }
 
   // A float component coded natively: 32-bit IEEE, or the efficient form when the active QP
