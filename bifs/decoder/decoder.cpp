@@ -283,10 +283,12 @@ class FrameDecoder {
 
   Result<void> route_ends(Route& route) {
     M4F_TRY_ASSIGN(route.from, defined(read_node_id("outNodeID")));
-    M4F_TRY_ASSIGN(const FieldSpec* out, coded_field(*route.from, Mode::Out, "outField"));
+    M4F_TRY_ASSIGN(const FieldSpec out_spec, coded_field(*route.from, Mode::Out, "outField"));
+    const FieldSpec* out = &out_spec;
     route.from_field = out->all_id;
     M4F_TRY_ASSIGN(route.to, defined(read_node_id("inNodeID")));
-    M4F_TRY_ASSIGN(const FieldSpec* target, coded_field(*route.to, Mode::In, "inField"));
+    M4F_TRY_ASSIGN(const FieldSpec target_spec, coded_field(*route.to, Mode::In, "inField"));
+    const FieldSpec* target = &target_spec;
     route.to_field = target->all_id;
     if (in_.failed()) return truncated("a ROUTE");
     return {};
@@ -299,8 +301,9 @@ class FrameDecoder {
     return found;
   }
 
-  // Reads a field id of `mode` for `node` and returns its field.
-  Result<const FieldSpec*> coded_field(const Node& node, Mode mode, std::string_view element) {
+  // Reads a field id of `mode` for `node` and returns (a copy of) its field: a Script's field
+  // list is built for the call, so no pointer into it may outlive it.
+  Result<FieldSpec> coded_field(const Node& node, Mode mode, std::string_view element) {
     const NodeFields fields(node, proto_fields_);
     const auto id = read(fields.bits(mode), element);
     if (in_.failed()) return truncated("a field ID");
@@ -309,7 +312,7 @@ class FrameDecoder {
       const char* name = mode == Mode::Def ? "DEF" : mode == Mode::In ? "IN" : "OUT";
       return error(Errc::Invalid, fmt::format("{} has no field with {} id {}", node.type_name(), name, id));
     }
-    return spec;
+    return *spec;
   }
 
   Result<MfPosition> position(unsigned index_bits) {
@@ -351,7 +354,8 @@ class FrameDecoder {
       if (!apply_) return {};
       return applied(graph_.insert_value(*target, children->all_id, where, FieldValue(child)));
     }
-    M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::In, "inID"));
+    M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "inID"));
+    const FieldSpec* field = &field_spec;
     if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
     M4F_TRY_ASSIGN(auto where, position(16));
     M4F_TRY_ASSIGN(auto value, single_value(*field, single_of(field->type)));
@@ -426,7 +430,8 @@ class FrameDecoder {
 
   Result<void> multiple_indexed_replace() {
     M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
-    M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::In, "inID"));
+    M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "inID"));
+    const FieldSpec* field = &field_spec;
     if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
     const auto position_bits = unsigned(read(5, "lenpos"));
     const auto count_bits = unsigned(read(5, "lennum"));
@@ -464,7 +469,8 @@ class FrameDecoder {
     } else {
       while (read(1, "end") == 0) {
         if (in_.failed()) return truncated("MultipleReplace");
-        M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::Def, "field"));
+        M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::Def, "field"));
+        const FieldSpec* field = &field_spec;
         M4F_TRY(decode(*field));
       }
     }
@@ -487,7 +493,8 @@ class FrameDecoder {
       }
       case 2: {
         M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
-        M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::In, "inID"));
+        M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "inID"));
+        const FieldSpec* field = &field_spec;
         M4F_TRY_ASSIGN(auto where, position(16));
         if (sink_ != nullptr) sink_->indexed_delete(*target, field->all_id, where);
         if (!apply_) return {};
@@ -530,7 +537,8 @@ class FrameDecoder {
       return applied(graph_.replace_node(old_node, std::move(replacement)));
     }
     M4F_TRY_ASSIGN(NodePtr target, defined(id));
-    M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::In, "inID"));
+    M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "inID"));
+    const FieldSpec* field = &field_spec;
     if (type == 1) {
       M4F_TRY_ASSIGN(auto value, field_value_for(target, *field));
       if (sink_ != nullptr) sink_->field_replace(*target, field->all_id, value);
@@ -840,7 +848,8 @@ class FrameDecoder {
           M4F_TRY(is_binding(field));
           continue;
         }
-        M4F_TRY_ASSIGN(const FieldSpec* field, coded_field(*target, Mode::Def, "field"));
+        M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::Def, "field"));
+        const FieldSpec* field = &field_spec;
         M4F_TRY(decode_into(target, *field));
       }
     }

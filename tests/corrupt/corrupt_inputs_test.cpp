@@ -490,6 +490,12 @@ CORRUPT_FILE_TEST(BifsNodeReplaceContainsItself, "bifs-node-replace-contains-its
   decode_fuzz_framed_bifs(this_file());
 }
 
+// A field id of a Script with declared fields once resolved into a list freed before use
+// (heap-use-after-free under ASan).
+CORRUPT_FILE_TEST(BifsScriptFieldIdAfterFree, "bifs-script-field-id-after-free.fuzz") {
+  decode_fuzz_framed_bifs(this_file());
+}
+
 CORRUPT_FILE_TEST(SlHeaderTruncated, "sl-header-truncated.bin") {
   // AU start/end and RAP flags, an 8-bit AU_sequenceNumber, 32-bit DTS and CTS: with both
   // timestamp flags set the header has 77 bits, the packet 24.
