@@ -330,14 +330,7 @@ class FrameDecoder {
     const auto type = unsigned(read(2, "type"));
     if (type == 1) return extended_update();
     if (type == 3) {
-      Route route;
-      if (read(1, "isDEF") != 0) {
-        route.id = std::uint32_t(read(config_.route_id_bits, "routeID")) + 1;
-        if (use_names_) {
-          M4F_TRY_ASSIGN(route.name, read_name());
-        }
-      }
-      M4F_TRY(route_ends(route));
+      M4F_TRY_ASSIGN(Route route, read_route());
       if (sink_ != nullptr) sink_->route_insert(route);
       if (!apply_) return {};
       return applied(graph_.add_route(std::move(route)));
@@ -549,10 +542,7 @@ class FrameDecoder {
     M4F_TRY_ASSIGN(auto where, position(16));
     M4F_TRY_ASSIGN(auto value, single_value(*field, single_of(field->type)));
     // GPAC replaces the last item when the index is past the end.
-    const std::size_t size = std::visit([](const auto& v) -> std::size_t {
-      if constexpr (is_mf_v<std::decay_t<decltype(v)>>) return v.size();
-      else return 0;
-    }, target->value(field->all_id));
+    const std::size_t size = mf_size(target->value(field->all_id));
     if (where.kind == MfPosition::Kind::Index && size > 0 && where.index >= size) where = MfPosition::at(std::uint32_t(size - 1));
     if (sink_ != nullptr) sink_->indexed_replace(*target, field->all_id, where, value);
     if (!apply_) return {};
@@ -713,11 +703,7 @@ class FrameDecoder {
         return error(Errc::Invalid, fmt::format("USE of node ID {}, which is not defined", id));
       }
       if (!used->is_proto_instance() && (used->type_name() == "Coordinate" || used->type_name() == "Coordinate2D")) {
-        const FieldValue& points = used->value(*used->field_index("point"));
-        const std::size_t count = std::visit([](const auto& v) -> std::size_t {
-          if constexpr (is_mf_v<std::decay_t<decltype(v)>>) return v.size();
-          else return 0;
-        }, points);
+        const std::size_t count = mf_size(used->value(*used->field_index("point")));
         qstate_.on_coordinate_use(std::uint32_t(count), quant_.active() != nullptr);
       }
       if (!slot.skip_ndt_check && !used->is_proto_instance() && !node_in_ndt(used->tag(), context_ndt)) {

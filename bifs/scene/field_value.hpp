@@ -127,6 +127,16 @@ constexpr bool is_unset_fap(std::int32_t value) { return value == kUnsetInt32; }
 // NULL node, empty list.
 FieldValue empty_value(FieldType type);
 
+// The number of items of an MF value; 1 for an SF value.
+inline std::size_t mf_size(const FieldValue& value) {
+  return std::visit(
+      [](const auto& slot) -> std::size_t {
+        if constexpr (is_mf_v<std::decay_t<decltype(slot)>>) return slot.size();
+        else return 1;
+      },
+      value);
+}
+
 // The table default of a field (FieldSpec::default_numbers/default_strings, bifs.md §12): numbers
 // are split into components by the field type; an SFImage's pixels are packed integers as in
 // VRML97 (most significant byte = first component); ±infinity for SFInt32 is kUnsetInt32;

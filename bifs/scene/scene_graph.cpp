@@ -65,14 +65,6 @@ std::vector<NodePtr> collect(const std::vector<NodePtr>& roots, Walk walk) {
 bool can_send(EventKind event) { return event == EventKind::EventOut || event == EventKind::ExposedField; }
 bool can_receive(EventKind event) { return event == EventKind::EventIn || event == EventKind::ExposedField; }
 
-std::size_t mf_size(const FieldValue& value) {
-  return std::visit(
-      [](const auto& slot) -> std::size_t {
-        if constexpr (is_mf_v<std::decay_t<decltype(slot)>>) return slot.size();
-        else return 1;
-      },
-      value);
-}
 
 std::string field_label(const Node& node, std::size_t field) {
   return fmt::format("{}.{}", node.type_name(), node.field_info(field).name);
