@@ -24,6 +24,15 @@ namespace {
 namespace sys = systems;
 using json = nlohmann::ordered_json;
 
+// A string value or name on one trace line: control characters shown as '.', long text cut.
+std::string printable_detail(std::string_view detail) {
+  constexpr std::size_t kMaxShown = 40;
+  std::string shown;
+  for (const char c : detail.substr(0, kMaxShown)) shown.push_back(static_cast<unsigned char>(c) < 0x20 ? '.' : c);
+  if (detail.size() > kMaxShown) shown += "...";
+  return shown;
+}
+
 struct SceneOptions {
   std::string path;
   std::optional<double> at;
@@ -231,7 +240,6 @@ int run_scene(const SceneOptions& options) {
     if (auto iod = demuxer->initial_object_descriptor()) writer.raw(bt_object_descriptor(*iod, 0) + "\n");
     for (auto& [es_id, decoder] : decoders) decoder->set_command_sink(&sink);
   }
-  std::string trace_text;
   sys::demux::OdTable od_table;
   sys::demux::AccessUnit unit;
   std::map<std::uint32_t, std::uint32_t> counts;
@@ -267,9 +275,10 @@ int run_scene(const SceneOptions& options) {
       continue;
     }
     if (options.trace) {
-      trace_text += fmt::format("--- AU {} of ES {} ({} bits)\n", number, unit.es_id, unit.bytes.size() * 8);
-      found->second->set_trace([&](const bifs::TraceElement& e) {
-        trace_text += fmt::format("{:6} {:<20} {:2} {:12} {}\n", e.bit_position, e.element, e.width, e.value, e.detail);
+      fmt::print("--- AU {} of ES {} ({} bits)\n", number, unit.es_id, unit.bytes.size() * 8);
+      found->second->set_trace([](const bifs::TraceElement& e) {
+        const std::string element = std::string(e.depth, '>') + std::string(e.element);
+        fmt::print("{:6} {:<20} {:2} {:12} {}\n", e.bit_position, element, e.width, e.value, printable_detail(e.detail));
       });
     }
     if (dump_commands) framer.begin_au(true, std::uint64_t(unit.dts), unit.random_access_point, std::uint16_t(unit.es_id));
@@ -279,7 +288,7 @@ int run_scene(const SceneOptions& options) {
     if (!decoded) failure = decoded.error();
   }
   if (options.trace) {
-    std::fputs(trace_text.c_str(), stdout);
+    // The trace went out as it was decoded.
   } else if (options.format == "json") {
     json out{{"schema", "m4face-scene/1"}, {"file", options.path}, {"root", node_json(graph.root())}};
     json routes = json::array();

@@ -133,6 +133,16 @@ class NodeFields {
   std::shared_ptr<const ProtoFields> script_;
 };
 
+// Trace names of the command and update codes (GPAC's encoder trace).
+constexpr std::array<std::string_view, 4> kCommandNames{"Insert", "Delete", "Replace", "SceneReplace"};
+constexpr std::array<std::string_view, 4> kInsertNames{"Node", "ExtendedUpdate", "FieldIndex", "Route"};
+constexpr std::array<std::string_view, 4> kDeleteNames{"Node", "reserved", "FieldIndex", "Route"};
+constexpr std::array<std::string_view, 4> kReplaceNames{"Node", "Field", "FieldIndex", "Route"};
+constexpr std::array<std::string_view, 4> kPositionNames{"pos", "reserved", "FIRST", "LAST"};
+constexpr std::array<std::string_view, 7> kExtendedUpdateNames{"ProtoInsert", "ProtoDelete", "DeleteAllProtos",
+                                                               "MultipleIndexedReplace", "MultipleReplace",
+                                                               "GlobalQuantizer", "NodeDeleteEx"};
+
 class FrameDecoder {
  public:
   FrameDecoder(const systems::od::BifsConfig& config, SceneGraph& graph, systems::ParseContext& context,
@@ -165,21 +175,116 @@ class FrameDecoder {
   }
 
   Result<void> frame() {
+    auto decoded = commands();
+    flush_trace();
+    return decoded;
+  }
+
+ private:
+  Result<void> commands() {
     unsigned index = 0;
     do {
       M4F_TRY(command(index++));
       if (in_.failed()) return truncated("command frame");
-    } while (read(1, "continue") != 0);
+    } while (read(1, "moreCommands") != 0);
     if (in_.failed()) return truncated("command frame");
     return {};
   }
 
- private:
+  // ---- trace ----
+  // GPAC traces an SFCommandBuffer's commands where the buffer is coded, but they may name nodes
+  // defined later in their DEF scope: from the first buffer on, lines wait, and each buffer is
+  // traced once its scope (the frame, or the PROTO body holding it) is decoded.
+  struct HeldTrace {
+    std::uint64_t bit_position;
+    unsigned width;
+    std::int64_t value;
+    std::string element, detail;
+    unsigned depth = 0;
+    std::optional<std::vector<std::uint8_t>> command_buffer;
+  };
+
+  void trace(const TraceElement& element) {
+    if (!trace_) return;
+    if (held_trace_.empty()) return trace_(element);
+    held_trace_.push_back({element.bit_position, element.width, element.value, std::string(element.element),
+                           std::string(element.detail), element.depth, std::nullopt});
+  }
+
+  void hold_command_buffer(std::uint64_t bit_position, const std::vector<std::uint8_t>& bytes) {
+    if (trace_) held_trace_.push_back({bit_position, 0, 0, {}, {}, 0, bytes});
+  }
+
+  // Replaces the buffers held from `first` on by their traces: their commands one level deeper,
+  // resolved in `defs` and `routes`, then their bytes. A buffer that does not decode is traced as
+  // far as it goes.
+  void trace_held_buffers(std::size_t first, const DefTable& scope_defs, const std::vector<Route>& scope_routes) {
+    std::vector<HeldTrace> expanded(held_trace_.begin(), held_trace_.begin() + std::ptrdiff_t(first));
+    for (std::size_t i = first; i < held_trace_.size(); ++i) {
+      HeldTrace& held = held_trace_[i];
+      if (!held.command_buffer) {
+        expanded.push_back(std::move(held));
+        continue;
+      }
+      const std::vector<std::uint8_t>& bytes = *held.command_buffer;
+      DefTable defs = scope_defs;
+      const std::vector<Route> routes = scope_routes;
+      const TraceSink nested = [&](const TraceElement& element) {
+        expanded.push_back({held.bit_position + element.bit_position, element.width, element.value,
+                            std::string(element.element), std::string(element.detail), element.depth + 1, std::nullopt});
+      };
+      FrameDecoder inner(config_, graph_, context_, nested, nullptr, proto_fields_, bytes, 0);
+      inner.dry_run(defs, routes);
+      inner.use_names_ = use_names_;
+      (void)inner.frame();
+      for (std::size_t byte = 0; byte < bytes.size(); ++byte) {
+        expanded.push_back({held.bit_position + 8 * byte, 8, bytes[byte], "buffer byte", {}, 0, std::nullopt});
+      }
+    }
+    held_trace_ = std::move(expanded);
+  }
+
+  void flush_trace() {
+    if (held_trace_.empty()) return;
+    if (apply_) {
+      trace_held_buffers(0, graph_.defs(), graph_.routes());
+    } else {
+      trace_held_buffers(0, *defs_, *routes_);
+    }
+    for (const HeldTrace& held : held_trace_) {
+      trace_(TraceElement{held.bit_position, held.width, held.value, held.element, held.detail, held.depth});
+    }
+    held_trace_.clear();
+  }
+
+  // GPAC's trace shows each read of a quantised value (components, normal direction and
+  // orientation, the parts of an efficient float) as one "qval".
+  template <class Decode>
+  auto traced_as_qvals(Decode&& decode) {
+    if (!trace_) return decode();
+    const systems::BitReader::ReadObserver observer = [this](std::uint64_t position, unsigned bits, std::uint64_t value) {
+      trace(TraceElement{position, bits, std::int64_t(value), "qval", {}});
+    };
+    in_.set_observer(&observer);
+    auto decoded = decode();
+    in_.set_observer(nullptr);
+    return decoded;
+  }
+
   // ---- bits ----
+  // A code traced under the name of what it selects, as GPAC's trace names it.
+  template <std::size_t N>
+  std::uint64_t read_code(unsigned bits, const std::array<std::string_view, N>& names) {
+    const std::uint64_t position = in_.position();
+    const std::uint64_t value = in_.read(bits);
+    if (!in_.failed()) trace(TraceElement{position, bits, std::int64_t(value), value < N ? names[value] : "reserved", {}});
+    return value;
+  }
+
   std::uint64_t read(unsigned bits, std::string_view element, std::string_view detail = {}) {
     const std::uint64_t position = in_.position();
     const std::uint64_t value = in_.read(bits);
-    if (trace_ && !in_.failed()) trace_(TraceElement{position, bits, std::int64_t(value), element, detail});
+    if (!in_.failed()) trace(TraceElement{position, bits, std::int64_t(value), element, detail});
     return value;
   }
   Error error(Errc code, std::string message) const { return context_.error(code, in_.file_bit_offset(), std::move(message)); }
@@ -202,17 +307,15 @@ class FrameDecoder {
       if (name.size() >= kMaxNameLength) return error(Errc::LimitExceeded, "DEF name longer than 4096 characters");
       name.push_back(c);
     }
-    if (trace_) {
-      trace_(TraceElement{position, unsigned(name.size() * 8), 0, "DEF", name});
-      trace_(TraceElement{position + name.size() * 8, 8, 0, "(name NUL)", {}});
-    }
+    trace(TraceElement{position, unsigned(name.size() * 8), 0, "DEF", name});
+    trace(TraceElement{position + name.size() * 8, 8, 0, "(name NUL)", {}});
     return name;
   }
 
   // ---- commands ----
   Result<void> command(unsigned index) {
     ScopedPath path(context_, fmt::format("command[{}]", index));
-    const auto code = unsigned(read(2, "command"));
+    const auto code = unsigned(read_code(2, kCommandNames));
     switch (code) {
       case kSceneReplace: return scene_replace();
       case kInsert: return insert();
@@ -240,7 +343,7 @@ class FrameDecoder {
     if (!root) return std::move(root).error();
     content.root = std::move(*root);
     // A SceneReplace holding only PROTOs may end before the ROUTE flag (GPAC).
-    if (in_.bits_left() > 0 && read(1, "hasROUTEs") != 0) {
+    if (in_.bits_left() > 0 && read(1, "hasRoute") != 0) {
       M4F_TRY(route_list(content.routes));
     }
     if (in_.failed()) return truncated("SceneReplace");
@@ -255,10 +358,10 @@ class FrameDecoder {
       do {
         M4F_TRY_ASSIGN(auto route, read_route());
         routes.push_back(std::move(route));
-      } while (read(1, "moreROUTEs") != 0 && !in_.failed());
+      } while (read(1, "moreRoute") != 0 && !in_.failed());
     } else {
       const auto bits = unsigned(read(5, "nbBits"));
-      const auto count = read(bits, "count");
+      const auto count = read(bits, "nbRoutes");
       for (std::uint64_t i = 0; i < count && !in_.failed(); ++i) {
         M4F_TRY_ASSIGN(auto route, read_route());
         routes.push_back(std::move(route));
@@ -316,9 +419,9 @@ class FrameDecoder {
   }
 
   Result<MfPosition> position(unsigned index_bits) {
-    const auto kind = unsigned(read(2, "pos"));
+    const auto kind = unsigned(read_code(2, kPositionNames));
     switch (kind) {
-      case 0: return MfPosition::at(std::uint32_t(read(index_bits, "position")));
+      case 0: return MfPosition::at(std::uint32_t(read(index_bits, "pos")));
       case 2: return MfPosition::begin();
       case 3: return MfPosition::end();
       default: return error(Errc::Invalid, "position code 1 is reserved");
@@ -327,7 +430,7 @@ class FrameDecoder {
 
   Result<void> insert() {
     ScopedPath path(context_, "Insert");
-    const auto type = unsigned(read(2, "type"));
+    const auto type = unsigned(read_code(2, kInsertNames));
     if (type == 1) return extended_update();
     if (type == 3) {
       M4F_TRY_ASSIGN(Route route, read_route());
@@ -335,7 +438,7 @@ class FrameDecoder {
       if (!apply_) return {};
       return applied(graph_.add_route(std::move(route)));
     }
-    M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
+    M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("NodeID")));
     if (type == 0) {
       const FieldSpec* children = target->is_proto_instance() ? nullptr : target->spec().field_by_name("children");
       if (children == nullptr || children->type != FieldType::MFNode) {
@@ -347,7 +450,7 @@ class FrameDecoder {
       if (!apply_) return {};
       return applied(graph_.insert_value(*target, children->all_id, where, FieldValue(child)));
     }
-    M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "inID"));
+    M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "field"));
     const FieldSpec* field = &field_spec;
     if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
     M4F_TRY_ASSIGN(auto where, position(16));
@@ -359,7 +462,7 @@ class FrameDecoder {
 
   // Extended updates (GPAC BD_DecExtendedUpdate) [medium].
   Result<void> extended_update() {
-    const auto type = unsigned(read(8, "extType"));
+    const auto type = unsigned(read_code(8, kExtendedUpdateNames));
     switch (type) {
       case 0: {
         std::vector<ProtoPtr> protos;
@@ -411,7 +514,7 @@ class FrameDecoder {
         return {};
       }
       case 6: {
-        M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
+        M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("NodeID")));
         if (sink_ != nullptr) sink_->node_delete(*target, true);
         if (apply_) graph_.delete_node(target);
         return {};
@@ -422,18 +525,18 @@ class FrameDecoder {
   }
 
   Result<void> multiple_indexed_replace() {
-    M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
-    M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "inID"));
+    M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("NodeID")));
+    M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "field"));
     const FieldSpec* field = &field_spec;
     if (!is_multiple(field->type)) return error(Errc::Invalid, fmt::format("{}.{} is not an MF field", target->type_name(), field->name));
-    const auto position_bits = unsigned(read(5, "lenpos"));
-    const auto count_bits = unsigned(read(5, "lennum"));
+    const auto position_bits = unsigned(read(5, "nbBitsPos"));
+    const auto count_bits = unsigned(read(5, "nbBits"));
     const auto count = read(count_bits, "count");
     if (in_.failed()) return truncated("MultipleIndexedReplace");
     if (count > in_.bits_left()) return error(Errc::Invalid, "MultipleIndexedReplace count exceeds the bits left");
     std::vector<std::pair<std::int32_t, FieldValue>> items;
     for (std::uint64_t i = 0; i < count; ++i) {
-      const auto position = std::int32_t(read(position_bits, "position"));
+      const auto position = std::int32_t(read(position_bits, "idx"));
       M4F_TRY_ASSIGN(auto value, single_value(*field, single_of(field->type)));
       items.emplace_back(position, std::move(value));
     }
@@ -446,7 +549,7 @@ class FrameDecoder {
   }
 
   Result<void> multiple_replace() {
-    M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
+    M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("NodeID")));
     const NodeFields fields(*target, proto_fields_);
     std::vector<std::pair<std::size_t, FieldValue>> values;
     const auto decode = [&](const FieldSpec& field) -> Result<void> {
@@ -476,17 +579,17 @@ class FrameDecoder {
 
   Result<void> remove() {
     ScopedPath path(context_, "Delete");
-    const auto type = unsigned(read(2, "type"));
+    const auto type = unsigned(read_code(2, kDeleteNames));
     switch (type) {
       case 0: {
-        M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
+        M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("NodeID")));
         if (sink_ != nullptr) sink_->node_delete(*target, false);
         if (apply_) graph_.delete_node(target);
         return {};
       }
       case 2: {
-        M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("nodeID")));
-        M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "inID"));
+        M4F_TRY_ASSIGN(NodePtr target, defined(read_node_id("NodeID")));
+        M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "field"));
         const FieldSpec* field = &field_spec;
         M4F_TRY_ASSIGN(auto where, position(16));
         if (sink_ != nullptr) sink_->indexed_delete(*target, field->all_id, where);
@@ -494,7 +597,7 @@ class FrameDecoder {
         return applied(graph_.remove_value(*target, field->all_id, where));
       }
       case 3: {
-        const auto id = std::uint32_t(read(config_.route_id_bits, "routeID")) + 1;
+        const auto id = std::uint32_t(read(config_.route_id_bits, "RouteID")) + 1;
         if (in_.failed()) return truncated("RouteDelete");
         if (sink_ != nullptr) sink_->route_delete(id, route_name(id));
         if (!apply_) return {};
@@ -506,9 +609,9 @@ class FrameDecoder {
 
   Result<void> replace() {
     ScopedPath path(context_, "Replace");
-    const auto type = unsigned(read(2, "type"));
+    const auto type = unsigned(read_code(2, kReplaceNames));
     if (type == 3) {
-      const auto id = std::uint32_t(read(config_.route_id_bits, "routeID")) + 1;
+      const auto id = std::uint32_t(read(config_.route_id_bits, "RouteID")) + 1;
       Route route;
       M4F_TRY(route_ends(route));
       if (sink_ != nullptr) {
@@ -519,7 +622,7 @@ class FrameDecoder {
       if (!apply_) return {};
       return applied(graph_.replace_route(id, route.from, route.from_field, route.to, route.to_field));
     }
-    const std::uint32_t id = read_node_id("nodeID");
+    const std::uint32_t id = read_node_id("NodeID");
     if (type == 0) {
       if (in_.failed()) return truncated("NodeReplace");
       NodePtr old_node = defs_->find_by_id(id);
@@ -530,7 +633,7 @@ class FrameDecoder {
       return applied(graph_.replace_node(old_node, std::move(replacement)));
     }
     M4F_TRY_ASSIGN(NodePtr target, defined(id));
-    M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "inID"));
+    M4F_TRY_ASSIGN(const FieldSpec field_spec, coded_field(*target, Mode::In, "field"));
     const FieldSpec* field = &field_spec;
     if (type == 1) {
       M4F_TRY_ASSIGN(auto value, field_value_for(target, *field));
@@ -631,6 +734,7 @@ class FrameDecoder {
 
   // The body: nested PROTOs, nodes in SFWorldNode, ROUTEs; node IDs are local to the PROTO.
   Result<void> proto_body(Proto& proto) {
+    const std::size_t held_before = held_trace_.size();
     DefTable body_defs;
     DefTable* outer_defs = std::exchange(defs_, &body_defs);
     std::vector<ProtoPtr> nested;
@@ -643,9 +747,10 @@ class FrameDecoder {
         M4F_TRY_ASSIGN(NodePtr body_node, node(ndt("SFWorldNode"), {}));
         if (body_node) proto.body.push_back(std::move(body_node));
       } while (read(1, "moreNodes") != 0 && !in_.failed());
-      if (read(1, "hasROUTEs") != 0) M4F_TRY(route_list(proto.routes));
+      if (read(1, "hasRoute") != 0) M4F_TRY(route_list(proto.routes));
       return {};
     }();
+    if (held_trace_.size() > held_before) trace_held_buffers(held_before, body_defs, proto.routes);
     proto_scopes_.pop_back();
     proto_stack_.pop_back();
     defs_ = outer_defs;
@@ -690,7 +795,7 @@ class FrameDecoder {
       return error(Errc::LimitExceeded, fmt::format("nodes nested deeper than {}", context_.limits().max_node_depth));
     }
     if (read(1, "USE") != 0) {
-      const auto raw = std::uint32_t(read(config_.node_id_bits, "nodeID"));
+      const auto raw = std::uint32_t(read(config_.node_id_bits, "USE_NodeID"));
       if (in_.failed()) return truncated("a USE");
       if (config_.node_id_bits > 0 && raw == (1u << config_.node_id_bits) - 1u) return NodePtr();  // NULL (GPAC)
       const std::uint32_t id = raw + 1;
@@ -829,7 +934,7 @@ class FrameDecoder {
       while (read(1, "end") == 0) {
         if (in_.failed()) return truncated("a field list");
         if (proto != nullptr && read(1, "isedField") != 0) {
-          const auto field = read(fields.all_bits(), "field");
+          const auto field = read(fields.all_bits(), "nodeField");
           if (in_.failed() || fields.by_all(field) == nullptr) return error(Errc::Invalid, fmt::format("{} has no field {}", target->type_name(), field));
           M4F_TRY(is_binding(field));
           continue;
@@ -921,7 +1026,7 @@ class FrameDecoder {
       }
     } else {
       const auto bits = unsigned(read(5, "nbBits"));
-      const auto count = read(bits, "count");
+      const auto count = read(bits, "length");
       if (in_.failed()) return truncated("an MF vector header");
       if (count > in_.bits_left()) return error(Errc::Invalid, fmt::format("MF count {} exceeds the bits left", count));
       qstate_.on_mf_count(std::uint32_t(count), quant_.active() != nullptr);
@@ -938,10 +1043,8 @@ class FrameDecoder {
   Result<FieldValue> single_value_in(const NodeSlot& slot, const FieldSpec& field, FieldType type) {
     const QuantizationParameters* qp = quant_.active();
     if (qp != nullptr && type != FieldType::SFNode && is_quantized(QuantField::of(field), type, *qp)) {
-      const std::uint64_t position = in_.position();
-      auto value = decode_quantized(in_, field, type, *qp, qstate_, options_);
+      auto value = traced_as_qvals([&] { return decode_quantized(in_, field, type, *qp, qstate_, options_); });
       if (!value) return error(value.error().code, value.error().message);
-      if (trace_) trace_(TraceElement{position, unsigned(in_.position() - position), 0, "quantized", field.name});
       return std::move(*value);
     }
     float_qp_ = qp;
@@ -951,23 +1054,23 @@ class FrameDecoder {
       case FieldType::SFFloat: return FieldValue(read_float("SFFloat"));
       case FieldType::SFTime: return FieldValue(std::bit_cast<double>(read(64, "SFTime")));
       case FieldType::SFVec2f: {
-        const auto v = read_floats<2>("SFVec2f");
+        const auto v = read_floats<2>("SFFloat");
         return FieldValue(Vec2f{v[0], v[1]});
       }
       case FieldType::SFVec3f: {
-        const auto v = read_floats<3>("SFVec3f");
+        const auto v = read_floats<3>("SFFloat");
         return FieldValue(Vec3f{v[0], v[1], v[2]});
       }
       case FieldType::SFColor: {
-        const auto v = read_floats<3>("SFColor");
+        const auto v = read_floats<3>("SFFloat");
         return FieldValue(Color{v[0], v[1], v[2]});
       }
       case FieldType::SFVec4f: {
-        const auto v = read_floats<4>("SFVec4f");
+        const auto v = read_floats<4>("SFFloat");
         return FieldValue(Vec4f{v[0], v[1], v[2], v[3]});
       }
       case FieldType::SFRotation: {
-        const auto v = read_floats<4>("SFRotation");
+        const auto v = read_floats<4>("SFFloat");
         return FieldValue(Rotation{v[0], v[1], v[2], v[3]});
       }
       case FieldType::SFString: {
@@ -976,7 +1079,7 @@ class FrameDecoder {
       }
       case FieldType::SFUrl: {
         Url url;
-        url.is_od = read(1, "isOD") != 0;
+        url.is_od = read(1, "hasODID") != 0;
         if (url.is_od) {
           url.od_id = std::uint16_t(read(10, "ODID"));
         } else {
@@ -986,12 +1089,14 @@ class FrameDecoder {
       }
       case FieldType::SFImage: return read_image();
       case FieldType::SFCommandBuffer: {
-        const auto bits = unsigned(read(5, "lenBits"));
-        const auto length = read(bits, "length");
+        const auto bits = unsigned(read(5, "NbBits"));
+        const auto length = read(bits, "BufferSize");
         if (length * 8 > in_.bits_left()) return truncated("an SFCommandBuffer");
         CommandBuffer buffer;
         buffer.bytes.resize(length);
+        const std::uint64_t position = in_.position();
         in_.read_bytes(buffer.bytes);
+        hold_command_buffer(position, buffer.bytes);
         return FieldValue(std::move(buffer));
       }
       case FieldType::SFNode: {
@@ -1022,7 +1127,7 @@ class FrameDecoder {
     }
     Node& script = *slot.owner;
     ScriptDecodeHooks hooks;
-    hooks.trace = trace_;
+    if (trace_) hooks.trace = [this](const TraceElement& element) { trace(element); };
     hooks.read_field_value = [&](FieldType type, std::size_t index) -> Result<FieldValue> {
       FieldDecl decl{"", type, EventKind::Field, empty_value(type)};
       FieldSpec spec = declared_field_spec(decl);
@@ -1045,22 +1150,22 @@ class FrameDecoder {
     if (float_qp_ == nullptr || !float_qp_->use_efficient_coding) {
       return std::bit_cast<float>(std::uint32_t(read(32, element)));
     }
-    const std::uint64_t position = in_.position();
-    auto value = read_sffloat(in_, float_qp_);
+    auto value = traced_as_qvals([&] { return read_sffloat(in_, float_qp_); });
     if (!value) {
       in_.seek(in_.data().size() * 8 + 1);
       return 0;
     }
-    if (trace_) trace_(TraceElement{position, unsigned(in_.position() - position), 0, element, "efficient"});
     return *value;
   }
 
   Result<std::string> read_string() {
-    const auto bits = unsigned(read(5, "lenBits"));
+    const auto bits = unsigned(read(5, "nbBits"));
     const auto length = read(bits, "length");
     if (in_.failed() || length * 8 > in_.bits_left()) return truncated("an SFString");
+    const std::uint64_t position = in_.position();
     std::string text(length, '\0');
     in_.read_bytes({reinterpret_cast<std::uint8_t*>(text.data()), text.size()});
+    trace(TraceElement{position, unsigned(length * 8), 0, "string", text});
     return text;
   }
 
@@ -1072,7 +1177,9 @@ class FrameDecoder {
     const std::uint64_t bytes = std::uint64_t(image.width) * image.height * image.components;
     if (in_.failed() || bytes * 8 > in_.bits_left()) return truncated("an SFImage");
     image.pixels.resize(bytes);
+    const std::uint64_t position = in_.position();
     in_.read_bytes(image.pixels);
+    trace(TraceElement{position, unsigned(bytes * 8), 0, "pixels", {}});
     return FieldValue(std::move(image));
   }
 
@@ -1099,6 +1206,7 @@ class FrameDecoder {
   std::uint32_t depth_ = 0;
   std::uint32_t fdp_depth_ = 0;
   std::vector<ForwardUse> forward_uses_;
+  std::vector<HeldTrace> held_trace_;
 };
 
 }  // namespace

@@ -24,6 +24,7 @@ struct TraceElement {
   std::int64_t value = 0;
   std::string_view element;  // "USE", "ndt", "DEF", "isMask", "field", "SFInt32", …
   std::string_view detail;   // node or field name, when there is one
+  unsigned depth = 0;        // 1 inside an SFCommandBuffer, 2 inside one held by it, …
 };
 using TraceSink = std::function<void(const TraceElement&)>;
 

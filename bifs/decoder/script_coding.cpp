@@ -303,7 +303,7 @@ class SourceParser {
       if (!check_input("a script switch")) return;
       indent();
       add("case ");
-      add(fmt::format("{}", std::int32_t(std::uint32_t(bits_.read(bits, "caseValue")))));
+      add(fmt::format("{}", std::int32_t(std::uint32_t(bits_.read(bits, "value")))));
       add(":");
       line();
       indent();
@@ -330,7 +330,7 @@ class SourceParser {
   }
 
   void optional_expression() {
-    if (ok() && bits_.flag("hasExpression")) compound_expression();
+    if (ok() && bits_.flag("hasCompoundExpression")) compound_expression();
   }
 
   void params() {
@@ -667,7 +667,7 @@ Result<void> decode_script_node(BitReader& in, Node& script, const ScriptDecodeH
       if (in.failed()) return bits.truncated("a field list");
       if (count >= kMaxScriptFields) return bits.error(Errc::LimitExceeded, "Script field list longer than the limit");
       if (in_proto && bits.flag("isedField")) {
-        const auto all_id = bits.read(all_bits, "field");
+        const auto all_id = bits.read(all_bits, "nodeField");
         const auto proto_field = bits.read(proto_bits, "protoField");
         if (all_id >= all_count) return bits.error(Errc::Invalid, fmt::format("Script has no field {}", all_id));
         M4F_TRY(bind(std::size_t(all_id), proto_field));

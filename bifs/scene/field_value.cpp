@@ -1,6 +1,8 @@
 // Empty and table-default field values (ISO/IEC 14496-1 §9 field types; bifs.md §9, §10.4, §12).
 #include "bifs/scene/field_value.hpp"
 
+#include "bifs/scene/node.hpp"
+
 #include <array>
 #include <cmath>
 #include <span>
@@ -107,6 +109,32 @@ FieldValue default_value(const FieldSpec& spec) {
       },
       value);
   return value;
+}
+
+namespace {
+
+std::string url_text(const Url& url) { return url.is_od ? "od:" + std::to_string(url.od_id) : url.url; }
+
+}  // namespace
+
+FieldValue bound_value(const FieldValue& value, FieldType to) {
+  const FieldType from = type_of(value);
+  if (from == to) return value;
+  if (!is_bindable(from, to)) detail::precondition_failed("bound_value between types IS cannot bind");
+  switch (from) {
+    case FieldType::SFString: return FieldValue(Url{false, 0, std::get<std::string>(value)});
+    case FieldType::SFUrl: return FieldValue(url_text(std::get<Url>(value)));
+    case FieldType::MFString: {
+      std::vector<Url> urls;
+      for (const std::string& text : std::get<std::vector<std::string>>(value)) urls.push_back(Url{false, 0, text});
+      return FieldValue(std::move(urls));
+    }
+    default: {
+      std::vector<std::string> texts;
+      for (const Url& url : std::get<std::vector<Url>>(value)) texts.push_back(url_text(url));
+      return FieldValue(std::move(texts));
+    }
+  }
 }
 
 }  // namespace m4f::bifs

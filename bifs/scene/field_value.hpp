@@ -137,6 +137,17 @@ inline std::size_t mf_size(const FieldValue& value) {
       value);
 }
 
+// String and URL fields bind to each other through IS (GPAC accepts an MFURL body field IS an
+// MFString interface field): the text is the URL, and an OD URL's text is "od:<id>".
+constexpr bool is_string_or_url(FieldType type) {
+  return single_of(type) == FieldType::SFString || single_of(type) == FieldType::SFUrl;
+}
+constexpr bool is_bindable(FieldType from, FieldType to) {
+  return from == to || (is_multiple(from) == is_multiple(to) && is_string_or_url(from) && is_string_or_url(to));
+}
+// `value` as a value of type `to`; precondition: is_bindable(type_of(value), to).
+FieldValue bound_value(const FieldValue& value, FieldType to);
+
 // The table default of a field (FieldSpec::default_numbers/default_strings, bifs.md §12): numbers
 // are split into components by the field type; an SFImage's pixels are packed integers as in
 // VRML97 (most significant byte = first component); ±infinity for SFInt32 is kUnsetInt32;

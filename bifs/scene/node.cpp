@@ -143,7 +143,9 @@ Result<void> Node::check(std::size_t index, const FieldValue& value) const {
 void Node::store(std::size_t index, FieldValue value, ChangeSink sink, void* context) {
   if (instance_ != nullptr) {
     for (const IsTarget& target : instance_->targets)
-      if (target.proto_field == index) target.node->store(target.node_field, value, sink, context);
+      if (target.proto_field == index)
+        target.node->store(target.node_field, bound_value(value, target.node->field_info(target.node_field).type), sink,
+                           context);
   }
   values_[index] = std::move(value);
   if (sink != nullptr) sink(context, *this, index);

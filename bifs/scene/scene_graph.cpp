@@ -137,7 +137,9 @@ Result<NodePtr> SceneGraph::instantiate(const ProtoPtr& proto, std::uint32_t nes
   for (const IsBinding& binding : proto->is_bindings) {
     Node::IsTarget target{copy_of(binding.node), binding.node_field, binding.proto_field};
     if (!target.node) return outside();
-    target.node->store(target.node_field, instance->values_[target.proto_field], nullptr, nullptr);
+    target.node->store(target.node_field,
+                       bound_value(instance->values_[target.proto_field], target.node->field_info(target.node_field).type),
+                       nullptr, nullptr);
     instance->instance_->targets.push_back(std::move(target));
   }
   for (const Route& route : proto->routes) {
@@ -479,7 +481,10 @@ Result<void> check_proto(const Proto& proto) {
     const FieldInfo body = binding.node->field_info(binding.node_field);
     const FieldDecl& decl = proto.interface[binding.proto_field];
     // VRML97 table 4.4: an exposedField in the body takes any kind; the others only their own.
-    if (body.type != decl.type || (body.event != EventKind::ExposedField && body.event != decl.event))
+    // GPAC also lets a body field take an exposedField (its initial value; docs/DECISIONS.md B3).
+    const bool kinds_bind = body.event == EventKind::ExposedField || body.event == decl.event ||
+                            (body.event == EventKind::Field && decl.event == EventKind::ExposedField);
+    if (!is_bindable(decl.type, body.type) || !kinds_bind)
       return invalid(fmt::format("{}.{} ({} {}) IS {} ({} {})", binding.node->type_name(), body.name,
                                  event_kind_name(body.event), field_type_name(body.type), decl.name,
                                  event_kind_name(decl.event), field_type_name(decl.type)));

@@ -31,6 +31,7 @@ std::uint64_t BitReader::read(unsigned bit_count) {
     return 0;
   }
   const std::uint64_t value = peek(bit_count);
+  if (observer_ != nullptr) (*observer_)(pos_, bit_count, value);
   pos_ += bit_count;
   return value;
 }

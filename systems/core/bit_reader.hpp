@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 
 namespace m4f::systems {
@@ -36,12 +37,18 @@ class BitReader {
   // Moves to an absolute bit position inside the buffer and clears the error flag.
   void seek(std::uint64_t bit_position);
 
+  // Told of every successful read() (position before it, width, value), for bit traces of
+  // elements read deep inside a helper; null: nothing is told. The observer must outlive its use.
+  using ReadObserver = std::function<void(std::uint64_t bit_position, unsigned bit_count, std::uint64_t value)>;
+  void set_observer(const ReadObserver* observer) { observer_ = observer; }
+
  private:
   std::span<const std::uint8_t> data_;
   std::uint64_t size_bits_ = 0;
   std::uint64_t pos_ = 0;
   std::uint64_t base_ = 0;
   bool failed_ = false;
+  const ReadObserver* observer_ = nullptr;
 };
 
 }  // namespace m4f::systems

@@ -22,15 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string run_dump(const fs::path& mp4) {
-  const std::string command = std::string(M4FACE_BINARY) + " scene --commands '" + mp4.string() + "' 2>/dev/null";
-  std::string out;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return out;
-  std::array<char, 65536> buffer{};
-  std::size_t got = 0;
-  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) out.append(buffer.data(), got);
-  ::pclose(pipe);
-  return out;
+  return command_output(std::string(M4FACE_BINARY) + " scene --commands '" + mp4.string() + "' 2>/dev/null");
 }
 
 // BT tokens: quoted strings whole, brackets and braces alone, other runs of non-blank characters.
@@ -84,21 +76,9 @@ std::string compare(const std::string& ours, const std::string& gpac) {
   return {};
 }
 
-std::map<std::string, std::string> known_failures() {
-  std::map<std::string, std::string> list;
-  std::ifstream in(std::string(M4FACE_SOURCE_ROOT) + "/conformance/known-failures.txt");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const auto tab = line.find_first_of(" \t");
-    list[line.substr(0, tab)] = tab == std::string::npos ? "" : line.substr(tab + 1);
-  }
-  return list;
-}
-
 TEST(CorpusDump, EverySceneMatchesGpac) {
   M4F_REQUIRE_CORPUS(root);
-  const auto known = known_failures();
+  const auto known = read_scene_list(fs::path(M4FACE_SOURCE_ROOT) / "conformance/known-failures.txt");
   unsigned passed = 0, failed = 0;
   std::vector<std::string> unexpected, stale;
   for (const char* group : {"face", "testsuite"}) {

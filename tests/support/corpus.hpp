@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -11,6 +12,12 @@ namespace m4f::test {
 // The corpus root, or nullopt when M4FACE_CORPUS is unset. Fails the calling test (through
 // ADD_FAILURE) when it is set and the folder does not exist.
 std::optional<std::filesystem::path> corpus_root();
+
+// What a shell command prints on stdout (stderr is left alone).
+std::string command_output(const std::string& command);
+
+// A list of corpus scenes with reasons, one "<group>/<scene> <reason>" per line, '#' comments.
+std::map<std::string, std::string> read_scene_list(const std::filesystem::path& file);
 
 // For use at the top of a test: skips with a message when the corpus is not configured.
 #define M4F_REQUIRE_CORPUS(var)                                                          \

@@ -56,7 +56,7 @@ TEST(BifsDecoder, TraceNamesEveryElement) {
   decoder.set_trace([&](const TraceElement& element) { trace.push_back(element); });
   ASSERT_TRUE(decoder.decode_access_unit(au, 1));
   ASSERT_GE(trace.size(), 3u);
-  EXPECT_EQ(trace[0].element, "command");
+  EXPECT_EQ(trace[0].element, "SceneReplace");  // codes are named by what they select, as GPAC does
   EXPECT_EQ(trace[0].value, 3);
   EXPECT_EQ(trace[0].width, 2u);
   std::uint64_t bits = 0;

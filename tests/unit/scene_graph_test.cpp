@@ -507,6 +507,36 @@ TEST(Proto, InstancesCopyTheBodyAndForwardIsBindings) {
   EXPECT_EQ(*first->get_if<Vec3f>("size"), (Vec3f{3, 4, 5}));  // instances keep their declaration
 }
 
+// docs/DECISIONS.md G6: what GPAC binds beyond VRML97 table 4.4.
+TEST(Proto, UrlFieldsBindToStringsAndFieldsToExposedFields) {
+  SceneGraph graph;
+  auto proto = std::make_shared<Proto>();
+  proto->id = 1;
+  proto->name = "Picture";
+  proto->interface.push_back({"where", FieldType::MFString, EventKind::ExposedField, std::vector<std::string>{"a.png"}});
+  proto->interface.push_back({"ccw", FieldType::SFBool, EventKind::ExposedField, false});
+  const NodePtr texture = make(graph, "ImageTexture");
+  const NodePtr faces = make(graph, "IndexedFaceSet");
+  proto->body = {texture, faces};
+  proto->is_bindings.push_back({texture, std::uint16_t(index_of(*texture, "url")), 0});
+  proto->is_bindings.push_back({faces, std::uint16_t(index_of(*faces, "ccw")), 1});
+  ASSERT_TRUE(graph.add_proto(proto).ok());
+  const NodePtr instance = graph.create_instance(proto).value();
+  const NodePtr body = instance->instance_body()[0];
+  EXPECT_EQ(*body->get_if<std::vector<Url>>("url"), (std::vector<Url>{Url{false, 0, "a.png"}}));
+  EXPECT_EQ(*instance->instance_body()[1]->get_if<bool>("ccw"), false);
+  ASSERT_TRUE(graph.set_field(*instance, "where", std::vector<std::string>{"b.jpg", "c.jpg"}).ok());
+  EXPECT_EQ(*body->get_if<std::vector<Url>>("url"), (std::vector<Url>{Url{false, 0, "b.jpg"}, Url{false, 0, "c.jpg"}}));
+  EXPECT_EQ(bound_value(std::vector<Url>{Url{true, 7, ""}}, FieldType::MFString), FieldValue(std::vector<std::string>{"od:7"}));
+
+  auto mismatched = std::make_shared<Proto>(*proto);
+  mismatched->id = 2;
+  mismatched->name = "Mismatched";
+  mismatched->interface[0].type = FieldType::SFString;
+  mismatched->interface[0].default_value = std::string("a.png");
+  EXPECT_FALSE(graph.add_proto(mismatched).ok());  // SF to MF never binds
+}
+
 TEST(Proto, NestedInstancesAndBodyRoutes) {
   SceneGraph graph;
   const ProtoPtr inner = box_proto(graph);
@@ -564,11 +594,12 @@ TEST(Proto, DeclarationsAreChecked) {
   EXPECT_FALSE(broken([](Proto& p) { p.is_bindings[0].node_field = 99; }));
   EXPECT_FALSE(broken([&](Proto& p) { p.is_bindings[0].node = make(graph, "Transform"); }));
   EXPECT_FALSE(broken([](Proto& p) { p.is_extern = true; }));
-  // A body `field` may only be IS-bound to an interface `field` (VRML97 table 4.4).
+  // A body `field` may be IS-bound to an interface `field`, or an `exposedField` as GPAC allows
+  // (docs/DECISIONS.md G6), never to an event.
   EXPECT_FALSE(broken([&](Proto& p) {
     const NodePtr fdp = make(graph, "FDP");
     p.body.push_back(fdp);
-    p.interface.push_back({"ortho", FieldType::SFBool, EventKind::ExposedField, true});
+    p.interface.push_back({"ortho", FieldType::SFBool, EventKind::EventIn, empty_value(FieldType::SFBool)});
     p.is_bindings.push_back({fdp, std::uint16_t(index_of(*fdp, "useOrthoTexture")), 1});
   }));
   EXPECT_TRUE(broken([&](Proto& p) {
