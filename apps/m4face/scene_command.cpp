@@ -101,6 +101,7 @@ class BtCommandSink final : public bifs::CommandSink {
                                 const std::vector<std::pair<std::int32_t, bifs::FieldValue>>& items) override {
     other([&] { writer_.multiple_indexed_replace(target, field, items); });
   }
+  void xreplace(const bifs::XReplace& command) override { other([&] { writer_.xreplace(command); }); }
 
  private:
   template <class Write>

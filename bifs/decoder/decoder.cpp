@@ -139,9 +139,10 @@ constexpr std::array<std::string_view, 4> kInsertNames{"Node", "ExtendedUpdate",
 constexpr std::array<std::string_view, 4> kDeleteNames{"Node", "reserved", "FieldIndex", "Route"};
 constexpr std::array<std::string_view, 4> kReplaceNames{"Node", "Field", "FieldIndex", "Route"};
 constexpr std::array<std::string_view, 4> kPositionNames{"pos", "reserved", "FIRST", "LAST"};
-constexpr std::array<std::string_view, 7> kExtendedUpdateNames{"ProtoInsert", "ProtoDelete", "DeleteAllProtos",
+constexpr std::array<std::string_view, 8> kExtendedUpdateNames{"ProtoInsert", "ProtoDelete", "DeleteAllProtos",
                                                                "MultipleIndexedReplace", "MultipleReplace",
-                                                               "GlobalQuantizer", "NodeDeleteEx"};
+                                                               "GlobalQuantizer", "NodeDeleteEx", "XReplace"};
+constexpr std::array<std::string_view, 4> kReplacementPositionNames{"position", "reserved", "FIRST", "LAST"};
 
 class FrameDecoder {
  public:
@@ -288,9 +289,14 @@ class FrameDecoder {
     return value;
   }
   Error error(Errc code, std::string message) const { return context_.error(code, in_.file_bit_offset(), std::move(message)); }
-  // A command the graph refused: the graph's message, located here.
+  // A command the graph refused, located here. Its bits were all read, so outside Strict mode it
+  // is skipped with a warning and the frame goes on (docs/DECISIONS.md D10).
   Result<void> applied(Result<void> result) const {
     if (result) return result;
+    if (!context_.strict()) {
+      context_.warn(in_.file_bit_offset(), fmt::format("command not applied: {}", result.error().message));
+      return {};
+    }
     return error(result.error().code, result.error().message);
   }
   Error truncated(std::string_view what) const { return error(Errc::Truncated, fmt::format("the access unit ends inside {}", what)); }
@@ -519,9 +525,74 @@ class FrameDecoder {
         if (apply_) graph_.delete_node(target);
         return {};
       }
+      case 7: return xreplace();
       default:
         return error(Errc::Unsupported, fmt::format("extended update {} is not decoded", type));
     }
+  }
+
+  // XReplace (GPAC BE_XReplace/BM_XReplace) [medium]. The node at a child item decides how the
+  // child field is coded, so a dynamic index is read from the scene as it is now.
+  Result<void> xreplace() {
+    ScopedPath path(context_, "XReplace");
+    XReplace command;
+    M4F_TRY_ASSIGN(command.target, defined(read_node_id("NodeID")));
+    M4F_TRY_ASSIGN(FieldSpec value_spec, coded_field(*command.target, Mode::In, "field"));
+    command.field = value_spec.all_id;
+    const FieldType field_type = value_spec.type;
+    if (is_multiple(field_type) && read(1, "indexedReplacement") != 0) {
+      if (read(1, "dynamicIndex") != 0) {
+        M4F_TRY_ASSIGN(command.index_node, defined(read_node_id("idxNodeID")));
+        M4F_TRY_ASSIGN(const FieldSpec index_spec, coded_field(*command.index_node, Mode::Def, "idxField"));
+        command.index_field = index_spec.all_id;
+      } else {
+        switch (read_code(2, kReplacementPositionNames)) {
+          case 0: command.position = MfPosition::at(std::uint32_t(read(16, "position"))); break;
+          case 2: command.position = MfPosition::begin(); break;
+          case 3: command.position = MfPosition::end(); break;
+          default: return error(Errc::Invalid, "XReplace position code 1 is reserved");
+        }
+      }
+    }
+    if (field_type == FieldType::MFNode && read(1, "childField") != 0) {
+      M4F_TRY_ASSIGN(command.child, child_at(command));
+      M4F_TRY_ASSIGN(value_spec, coded_field(*command.child, Mode::In, "childField"));
+      command.child_field = value_spec.all_id;
+    }
+    if (in_.failed()) return truncated("XReplace");
+    if (read(1, "valueFromNode") != 0) {
+      M4F_TRY_ASSIGN(command.source, defined(read_node_id("sourceNodeID")));
+      M4F_TRY_ASSIGN(const FieldSpec source_spec, coded_field(*command.source, Mode::Def, "sourceField"));
+      command.source_field = source_spec.all_id;
+    } else if (command.indexed() && !command.child) {
+      M4F_TRY_ASSIGN(command.value, single_value(value_spec, single_of(field_type)));
+    } else {
+      M4F_TRY_ASSIGN(command.value, field_value(value_spec));
+    }
+    if (sink_ != nullptr) sink_->xreplace(command);
+    if (!apply_) return {};
+    return applied(graph_.xreplace(command));
+  }
+
+  // The node an XReplace child field belongs to: the MFNode item its index names now.
+  Result<NodePtr> child_at(const XReplace& command) {
+    const auto* items = std::get_if<std::vector<NodePtr>>(&command.target->value(command.field));
+    std::size_t index = 0;
+    if (command.index_node) {
+      const FieldValue& value = command.index_node->value(command.index_field);
+      if (const auto* i = std::get_if<std::int32_t>(&value)) index = *i > 0 ? std::size_t(*i) : 0;
+      else if (const auto* b = std::get_if<bool>(&value)) index = *b ? 1 : 0;
+      else if (const auto* f = std::get_if<float>(&value)) index = *f > 0 ? std::size_t(*f) : 0;
+    } else if (command.position && command.position->kind == MfPosition::Kind::Index) {
+      index = command.position->index;
+    } else if (command.position && command.position->kind == MfPosition::Kind::End && items != nullptr && !items->empty()) {
+      index = items->size() - 1;
+    }
+    if (items == nullptr || index >= items->size() || !(*items)[index]) {
+      return error(Errc::Invalid, fmt::format("XReplace: {}.{} has no node at item {}", command.target->type_name(),
+                                              command.target->field_info(command.field).name, index));
+    }
+    return (*items)[index];
   }
 
   Result<void> multiple_indexed_replace() {
@@ -891,6 +962,9 @@ class FrameDecoder {
         const auto id = std::uint32_t(read(config_.proto_id_bits, "protoID"));
         if (in_.failed()) return truncated("a PROTO ID");
         ProtoPtr proto = find_proto(id);
+        if (!proto && (proto = graph_.find_deleted_proto(id))) {
+          context_.warn(in_.file_bit_offset(), fmt::format("instance of PROTO {} ({}), which was deleted: decoded with its last declaration", id, proto->name));
+        }
         if (!proto) return error(Errc::Invalid, fmt::format("instance of PROTO {}, which is not declared", id));
         return NodeType{0, std::move(proto), false};
       }

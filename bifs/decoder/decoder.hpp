@@ -53,6 +53,7 @@ class CommandSink {
   virtual void multiple_replace(const Node& target, const std::vector<std::pair<std::size_t, FieldValue>>& fields) = 0;
   virtual void multiple_indexed_replace(const Node& target, std::size_t field,
                                         const std::vector<std::pair<std::int32_t, FieldValue>>& items) = 0;
+  virtual void xreplace(const XReplace& command) = 0;
 };
 
 // The coding view of a PROTO's interface: one FieldSpec per interface field (ALL order; node

@@ -3,6 +3,8 @@
 #include "bifs/scene/scene_graph.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <unordered_set>
 #include <utility>
 
@@ -191,6 +193,7 @@ Result<void> SceneGraph::replace_scene(SceneContent content) {
   root_ = std::move(content.root);
   defs_ = std::move(content.defs);
   protos_ = std::move(content.protos);
+  deleted_protos_.clear();
   routes_ = std::move(content.routes);
   use_names_ = content.use_names;
   ++generation_;
@@ -318,6 +321,47 @@ Result<void> SceneGraph::replace_value(Node& node, std::size_t field, MfPosition
     }
     return {};
   });
+}
+
+namespace {
+
+std::uint32_t index_value(const FieldValue& value) {
+  if (const auto* flag = std::get_if<bool>(&value)) return *flag ? 1 : 0;
+  double number = 0;
+  if (const auto* i = std::get_if<std::int32_t>(&value)) number = *i;
+  else if (const auto* f = std::get_if<float>(&value)) number = *f;
+  else if (const auto* t = std::get_if<double>(&value)) number = *t;
+  return number >= 0 && number < double(std::numeric_limits<std::uint32_t>::max()) ? std::uint32_t(std::floor(number)) : 0;
+}
+
+}  // namespace
+
+Result<void> SceneGraph::xreplace(const XReplace& command) {
+  if (!command.target) detail::precondition_failed("xreplace needs a target node");
+  FieldValue value = command.value;
+  if (command.source) {
+    if (command.source_field >= command.source->field_count())
+      return make_error(Errc::Invalid, "XReplace: the source field does not exist");
+    value = command.source->value(command.source_field);
+  }
+  if (command.child) return set_field(*command.child, command.child_field, std::move(value));
+  if (!command.indexed()) return set_field(*command.target, command.field, std::move(value));
+  MfPosition position = command.position.value_or(MfPosition::begin());
+  if (command.index_node) {
+    if (command.index_field >= command.index_node->field_count())
+      return make_error(Errc::Invalid, "XReplace: the index field does not exist");
+    position = MfPosition::at(index_value(command.index_node->value(command.index_field)));
+  }
+  if (command.target->field_count() > command.field) {
+    const FieldValue& current = command.target->value(command.field);
+    const std::size_t count = mf_size(current);
+    const bool past_end = position.kind == MfPosition::Kind::Index && position.index >= count;
+    if (!std::holds_alternative<std::vector<NodePtr>>(current) && (past_end || position.kind == MfPosition::Kind::End)) {
+      if (count == 0) return insert_value(*command.target, command.field, MfPosition::end(), std::move(value));
+      position = MfPosition::at(std::uint32_t(count - 1));
+    }
+  }
+  return replace_value(*command.target, command.field, position, std::move(value));
 }
 
 void SceneGraph::substitute(const NodePtr& old_node, const NodePtr& replacement, bool erase_from_lists) {
@@ -508,9 +552,21 @@ Result<void> SceneGraph::add_proto(ProtoPtr proto) {
 }
 
 Result<void> SceneGraph::delete_proto(std::uint32_t id) {
-  if (std::erase_if(protos_, [&](const ProtoPtr& proto) { return proto->id == id; }) == 0)
-    return make_error(Errc::Invalid, fmt::format("PROTO delete: unknown PROTO id {}", id));
+  const auto found = std::find_if(protos_.begin(), protos_.end(), [&](const ProtoPtr& p) { return p->id == id; });
+  if (found == protos_.end()) return make_error(Errc::Invalid, fmt::format("PROTO delete: unknown PROTO id {}", id));
+  std::erase_if(deleted_protos_, [&](const ProtoPtr& p) { return p->id == id; });
+  deleted_protos_.push_back(std::move(*found));
+  protos_.erase(found);
   return {};
+}
+
+void SceneGraph::delete_all_protos() {
+  while (!protos_.empty()) (void)delete_proto(protos_.front()->id);
+}
+
+ProtoPtr SceneGraph::find_deleted_proto(std::uint32_t id) const {
+  const auto found = std::find_if(deleted_protos_.begin(), deleted_protos_.end(), [&](const ProtoPtr& p) { return p->id == id; });
+  return found == deleted_protos_.end() ? nullptr : *found;
 }
 
 ProtoPtr SceneGraph::find_proto(std::uint32_t id) const {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -32,6 +33,22 @@ struct MfPosition {
   static constexpr MfPosition at(std::uint32_t i) { return {Kind::Index, i}; }
   static constexpr MfPosition begin() { return {Kind::Begin, 0}; }
   static constexpr MfPosition end() { return {Kind::End, 0}; }
+};
+
+// XReplace (extended update 7): one field, one MF item, or a field of the node at an MFNode
+// item, set from a coded value or from another node's field (GPAC BM_XReplace / gf_sg_command_apply).
+struct XReplace {
+  NodePtr target;
+  std::size_t field = 0;  // ALL ids throughout
+  std::optional<MfPosition> position;  // a fixed item…
+  NodePtr index_node;                  // …or the item another node's field names when applied
+  std::size_t index_field = 0;
+  NodePtr child;  // the node at the item when decoded, whose field child_field is replaced
+  std::size_t child_field = 0;
+  NodePtr source;  // the value: another node's field when applied…
+  std::size_t source_field = 0;
+  FieldValue value;  // …or coded: of the replaced field's type, or its SF type for an item
+  bool indexed() const { return position.has_value() || index_node != nullptr; }
 };
 
 // Everything a SceneReplace installs at once (bifs.md §3). The decoder fills `defs` as it
@@ -95,6 +112,9 @@ class SceneGraph {
   systems::Result<void> insert_value(Node& node, std::size_t field, MfPosition position, FieldValue value);
   systems::Result<void> remove_value(Node& node, std::size_t field, MfPosition position);
   systems::Result<void> replace_value(Node& node, std::size_t field, MfPosition position, FieldValue value);
+  // A dynamic index is the index field's value now (SFBool 0/1, a number floored, negative: 0);
+  // an item past the end of a non-node field is the last one, as GPAC applies it.
+  systems::Result<void> xreplace(const XReplace& command);
 
   // Node commands (bifs.md §3). Both find the node by ID (Invalid if unknown), act on every
   // instance in every parent (and the root), remove the ROUTEs that use the old node, and drop
@@ -121,8 +141,11 @@ class SceneGraph {
   // declaration (check_proto) and that its id and name are new.
   systems::Result<void> add_proto(ProtoPtr proto);
   systems::Result<void> delete_proto(std::uint32_t id);
-  void delete_all_protos() { protos_.clear(); }
+  void delete_all_protos();
   ProtoPtr find_proto(std::uint32_t id) const;
+  // The last declaration deleted under `id` since the scene was replaced: a stream that still
+  // instantiates a deleted PROTO stays decodable with it (docs/DECISIONS.md D9).
+  ProtoPtr find_deleted_proto(std::uint32_t id) const;
   ProtoPtr find_proto(std::string_view name) const;
   const std::vector<ProtoPtr>& protos() const { return protos_; }
 
@@ -161,6 +184,7 @@ class SceneGraph {
   DefTable defs_;
   std::vector<Route> routes_;
   std::vector<ProtoPtr> protos_;
+  std::vector<ProtoPtr> deleted_protos_;  // at most one per id
   bool use_names_ = false;
   std::uint64_t generation_ = 0;
   std::vector<Observer> observers_;

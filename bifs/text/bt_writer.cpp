@@ -647,6 +647,34 @@ void BtWriter::indexed_replace(const Node& target, std::size_t field, MfPosition
   out_ += '\n';
 }
 
+// GPAC DumpXReplace; a value taken from another node's field, which GPAC's BT dump omits, is
+// written as the BT parser reads it: "BY node.field".
+void BtWriter::xreplace(const XReplace& command) {
+  write_indent();
+  out_ += "XREPLACE ";
+  const Node& target = *command.target;
+  if (command.index_node) {
+    out_ += node_ref(target) + "." + std::string(target.field_info(command.field).name) + "[" +
+            node_ref(*command.index_node) + "." + std::string(command.index_node->field_info(command.index_field).name) + "]";
+  } else if (command.position) {
+    write_position_target(target, command.field, *command.position, "LAST");
+  } else {
+    out_ += node_ref(target) + "." + std::string(target.field_info(command.field).name);
+  }
+  const Node& written = command.child ? *command.child : target;
+  if (command.child) out_ += "." + std::string(command.child->field_info(command.child_field).name);
+  out_ += " BY ";
+  if (command.source) {
+    out_ += node_ref(*command.source) + "." + std::string(command.source->field_info(command.source_field).name) + "\n";
+  } else if (const auto* node = std::get_if<NodePtr>(&command.value)) {
+    write_node(*node, false);
+    out_ += '\n';
+  } else {
+    write_value(command.value, &written);
+    out_ += '\n';
+  }
+}
+
 void BtWriter::route_replace(const Route& route) {
   write_indent();
   out_ += "REPLACE ROUTE " + route_ref(route.id, route.name) + " BY ";

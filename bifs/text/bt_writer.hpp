@@ -107,6 +107,7 @@ class BtWriter {
   void node_replace(const Node& target, const NodePtr& node);  // node may be NULL
   void field_replace(const Node& target, std::size_t field, const FieldValue& value);
   void indexed_replace(const Node& target, std::size_t field, MfPosition position, const FieldValue& value);
+  void xreplace(const XReplace& command);
   // `route` holds the new ends; its id/name are the replaced route's.
   void route_replace(const Route& route);
   void proto_insert(const std::vector<ProtoPtr>& protos);

@@ -402,6 +402,55 @@ TEST(SceneGraph, IndexedMfEdits) {
   EXPECT_EQ(transform->get<std::vector<NodePtr>>(children), (std::vector<NodePtr>{b, a, nullptr}));
 }
 
+TEST(SceneGraph, XReplaceForms) {
+  SceneGraph graph;
+  const NodePtr fit = make(graph, "FIT");
+  const std::size_t faps = index_of(*fit, "FAPs");
+  set(*fit, "FAPs", std::vector<std::int32_t>{1, 2, 3});
+  XReplace item;
+  item.target = fit;
+  item.field = faps;
+  item.position = MfPosition::at(7);  // past the end: the last item, as GPAC applies it
+  item.value = std::int32_t{30};
+  ASSERT_TRUE(graph.xreplace(item).ok());
+  EXPECT_EQ(fit->get<std::vector<std::int32_t>>(faps), (std::vector<std::int32_t>{1, 2, 30}));
+
+  const NodePtr choice = make(graph, "Switch");
+  set(*choice, "whichChoice", std::int32_t{1});
+  XReplace dynamic;
+  dynamic.target = fit;
+  dynamic.field = faps;
+  dynamic.index_node = choice;
+  dynamic.index_field = index_of(*choice, "whichChoice");
+  dynamic.value = std::int32_t{20};
+  ASSERT_TRUE(graph.xreplace(dynamic).ok());
+  EXPECT_EQ(fit->get<std::vector<std::int32_t>>(faps), (std::vector<std::int32_t>{1, 20, 30}));
+
+  XReplace whole;
+  whole.target = fit;
+  whole.field = faps;
+  whole.source = fit;
+  whole.source_field = index_of(*fit, "numeratorExp");  // MFInt32, empty
+  ASSERT_TRUE(graph.xreplace(whole).ok());
+  EXPECT_TRUE(fit->get<std::vector<std::int32_t>>(faps).empty());
+
+  const NodePtr sensor = make(graph, "TouchSensor");
+  XReplace child;
+  child.target = choice;
+  child.field = index_of(*choice, "choice");
+  child.index_node = choice;
+  child.child = sensor;
+  child.child_field = index_of(*sensor, "enabled");
+  child.value = false;
+  ASSERT_TRUE(graph.xreplace(child).ok());
+  EXPECT_FALSE(sensor->get<bool>(child.child_field));
+  XReplace wrong_type;
+  wrong_type.target = fit;
+  wrong_type.field = faps;
+  wrong_type.value = 1.0f;
+  EXPECT_FALSE(graph.xreplace(wrong_type).ok());
+}
+
 TEST(SceneGraph, Limits) {
   systems::Limits limits;
   limits.max_node_count = 2;
@@ -535,6 +584,24 @@ TEST(Proto, UrlFieldsBindToStringsAndFieldsToExposedFields) {
   mismatched->interface[0].type = FieldType::SFString;
   mismatched->interface[0].default_value = std::string("a.png");
   EXPECT_FALSE(graph.add_proto(mismatched).ok());  // SF to MF never binds
+}
+
+TEST(Proto, DeletedDeclarationsStayFindable) {
+  SceneGraph graph;
+  ASSERT_TRUE(graph.add_proto(box_proto(graph, 1)).ok());
+  auto other = std::make_shared<Proto>(*box_proto(graph, 2));
+  other->name = "Other";
+  ASSERT_TRUE(graph.add_proto(other).ok());
+  ASSERT_TRUE(graph.delete_proto(1).ok());
+  EXPECT_EQ(graph.find_proto(1), nullptr);
+  ASSERT_NE(graph.find_deleted_proto(1), nullptr);
+  EXPECT_EQ(graph.find_deleted_proto(1)->name, "Box");
+  graph.delete_all_protos();
+  EXPECT_TRUE(graph.protos().empty());
+  EXPECT_EQ(graph.find_deleted_proto(2), other);
+  ASSERT_TRUE(graph.add_proto(box_proto(graph, 1)).ok());  // the id may be declared again
+  ASSERT_TRUE(graph.replace_scene({make(graph, "Group"), {}, {}, {}, false}).ok());
+  EXPECT_EQ(graph.find_deleted_proto(2), nullptr);  // a new scene forgets them
 }
 
 TEST(Proto, NestedInstancesAndBodyRoutes) {
