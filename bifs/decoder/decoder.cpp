@@ -137,9 +137,9 @@ class FrameDecoder {
  public:
   FrameDecoder(const systems::od::BifsConfig& config, SceneGraph& graph, systems::ParseContext& context,
                const TraceSink& trace, CommandSink* sink, ProtoFieldCache& proto_fields, std::span<const std::uint8_t> bytes,
-               std::uint64_t base)
+               std::uint64_t base, const QuantOptions& quant_options)
       : config_(config), graph_(graph), context_(context), trace_(trace), sink_(sink), proto_fields_(proto_fields),
-        in_(bytes, base) {}
+        in_(bytes, base), quant_(quant_options), options_(quant_options) {}
 
   void set_global_quantizer(const NodePtr& node) {
     global_quantizer_ = node;
@@ -1106,7 +1106,7 @@ class FrameDecoder {
 Result<void> Decoder::describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs,
                                               const std::vector<Route>& routes, CommandSink& sink) {
   ScopedPath path(context_, "SFCommandBuffer");
-  FrameDecoder frame(config_, graph_, context_, trace_, &sink, proto_fields_, buffer, 0);
+  FrameDecoder frame(config_, graph_, context_, trace_, &sink, proto_fields_, buffer, 0, quant_options_);
   frame.dry_run(defs, routes);
   return frame.frame();
 }
@@ -1114,7 +1114,8 @@ Result<void> Decoder::describe_command_buffer(std::span<const std::uint8_t> buff
 Result<void> Decoder::decode_access_unit(std::span<const std::uint8_t> access_unit, std::uint32_t au_number,
                                          std::uint64_t base_bit_offset) {
   ScopedPath path(context_, fmt::format("BIFS AU {}", au_number));
-  FrameDecoder frame(config_, graph_, context_, trace_, sink_, proto_fields_, access_unit, base_bit_offset);
+  FrameDecoder frame(config_, graph_, context_, trace_, sink_, proto_fields_, access_unit, base_bit_offset,
+                     quant_options_);
   frame.set_global_quantizer(global_quantizer_);
   auto decoded = frame.frame();
   global_quantizer_ = frame.global_quantizer();

@@ -11,6 +11,7 @@
 #include <vector>
 #include <string_view>
 
+#include "bifs/quant/quantizer.hpp"
 #include "bifs/scene/scene_graph.hpp"
 #include "systems/core/parse_context.hpp"
 #include "systems/od/bifs_config.hpp"
@@ -73,6 +74,9 @@ class Decoder {
 
   void set_trace(TraceSink sink) { trace_ = std::move(sink); }
   void set_command_sink(CommandSink* sink) { sink_ = sink; }
+  // GPAC's readings where it departs from bifs.md (docs/DECISIONS.md D7), to compare with streams
+  // MP4Box wrote; the defaults follow bifs.md. Applies from the next access unit.
+  void set_quant_options(QuantOptions options) { quant_options_ = options; }
 
   // Decodes one access unit (a command frame) and applies its commands in order. On error the
   // commands before the failing one stay applied.
@@ -92,6 +96,7 @@ class Decoder {
   systems::ParseContext& context_;
   TraceSink trace_;
   CommandSink* sink_ = nullptr;
+  QuantOptions quant_options_;
   ProtoFieldCache proto_fields_;
   NodePtr global_quantizer_;  // GlobalQuantizer: a scene-wide QP that outlives its AU
 };

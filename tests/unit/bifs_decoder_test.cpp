@@ -2,7 +2,11 @@
 // worked_example_bits.txt, bifs.md §11) and on malformed ones.
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <optional>
+
 #include "bifs/decoder/decoder.hpp"
+#include "systems/core/bit_writer.hpp"
 
 namespace m4f::bifs {
 namespace {
@@ -98,6 +102,67 @@ TEST(BifsDecoder, NestingBeyondTheLimit) {
   auto decoded = decoder.decode_access_unit(au, 1);
   ASSERT_FALSE(decoded);
   EXPECT_EQ(decoded.error().code, systems::Errc::LimitExceeded);
+}
+
+// Group { children [ QuantizationParameter { position3DQuant TRUE position3DMin -1 -1 -1
+// position3DMax 1 1 1 position3DNbBits 2 } Face { fdp FDP { faceDefTables [ FaceDefTables {
+// faceDefTransform [ FaceDefTransform { translationDef q = 0 3 1 } ] } ] } } ] }, coded by hand
+// (bifs.md §3, §4, §6) with the q values of translationDef, a field without bounds (§10.5).
+std::vector<std::uint8_t> quantised_translation_def_scene() {
+  systems::BitWriter out;
+  out.write(0b11, 2);               // SceneReplace
+  out.write(0, 6 + 1 + 1);          // reserved, USENAMES 0, no PROTOs
+  out.write(0b0'001'0'1, 6);        // Group: not USE, SFTopNode 1, not DEF, mask
+  out.write(0b1'0'1, 3);            // children present, not reserved, list
+  out.write(0b0'0'100011'0'0, 10);  // item; QuantizationParameter (SF3DNode 35), list mode
+  const auto field = [&](unsigned id) { out.write(0, 1); out.write(id, 6); };
+  field(1);
+  out.write(1, 1);                  // position3DQuant TRUE
+  for (const auto& [id, bound] : {std::pair{2u, -1.0f}, std::pair{3u, 1.0f}}) {
+    field(id);
+    for (int i = 0; i < 3; ++i) out.write(std::bit_cast<std::uint32_t>(bound), 32);
+  }
+  field(4);
+  out.write(2, 32);                 // position3DNbBits
+  out.write(1, 1);                  // end of the QP's fields
+  out.write(0b0'0'001110'0'1, 10);  // item; Face (SF3DNode 14), mask
+  out.write(0b0'1, 2);              // no fap; fdp:
+  out.write(0b0'1'0'1, 4);          //   FDP (SFFDPNode 1), mask
+  out.write(0b0'0'1'0'1, 5);        //   no featurePointsCoord/textureCoord; faceDefTables, list
+  out.write(0b0'0'1'0'1, 5);        //   item; FaceDefTables (1), mask
+  out.write(0b0'0'0'1'0'1, 6);      //     no fapID/highLevelSelect/faceDefMesh; faceDefTransform, list
+  out.write(0b0'0'1'0'1, 5);        //     item; FaceDefTransform (1), mask
+  out.write(0b0'0'0'0'1, 5);        //       translationDef only
+  out.write(0b00'11'01, 6);         //       q = 0, 3, 1 on 2 bits
+  out.write(0b1'1, 2);              //     end of faceDefTransform, of faceDefTables
+  out.write(0b0'0, 2);              //   no faceSceneGraph, useOrthoTexture
+  out.write(0b0'0'0, 3);            // no fit, ttsSource, renderedFace
+  out.write(0b1, 1);                // end of children
+  out.write(0b0'0, 2);              // no ROUTEs, no more commands
+  out.align();
+  return out.take();
+}
+
+Vec3f decoded_translation_def(const std::optional<QuantOptions>& options) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(face_config(), graph, context);
+  if (options) decoder.set_quant_options(*options);
+  auto decoded = decoder.decode_access_unit(quantised_translation_def_scene(), 1);
+  if (!decoded) ADD_FAILURE() << decoded.error().describe();
+  const auto transforms = graph.find_all(node_by_name("FaceDefTransform")->tag);
+  if (transforms.size() != 1) {
+    ADD_FAILURE() << transforms.size() << " FaceDefTransform nodes";
+    return {};
+  }
+  return *transforms[0]->get_if<Vec3f>("translationDef");
+}
+
+TEST(BifsDecoder, QuantOptionsReachTheFieldDecoding) {
+  // bifs.md: no bounds means (-inf, +inf), so q spans the QP's [-1, 1] (DECISIONS.md D7).
+  EXPECT_EQ(decoded_translation_def(std::nullopt), (Vec3f{-1, 1, -1 + 2.0f / 3.0f}));
+  // GPAC's [0, 0] collapses the range: every q decodes to 0, as MP4Box reads its own streams.
+  EXPECT_EQ(decoded_translation_def(QuantOptions{.gpac_missing_bounds = true}), (Vec3f{0, 0, 0}));
 }
 
 }  // namespace
