@@ -8,44 +8,13 @@
 #include <iostream>
 #include <map>
 
-#include "bifs/decoder/decoder.hpp"
-#include "systems/demux/demuxer.hpp"
 #include "tests/support/corpus.hpp"
+#include "tests/support/scene_file.hpp"
 
 namespace m4f::test {
 namespace {
 
 namespace fs = std::filesystem;
-namespace sys = m4f::systems;
-
-// Decodes every scene stream of `path` into `graph`; returns the first error, if any.
-std::optional<sys::Error> decode_scene_file(const fs::path& path, bifs::SceneGraph& graph) {
-  auto demuxer = sys::demux::Demuxer::open_file(path.string());
-  if (!demuxer) return demuxer.error();
-  sys::ParseContext context({}, sys::Strictness::Normal, path.string());
-  std::map<std::uint32_t, std::unique_ptr<bifs::Decoder>> decoders;
-  std::vector<std::uint32_t> scene_streams;
-  for (const auto& stream : demuxer->streams()) {
-    const auto& config = stream.esd.decoder_config;
-    if (config.stream_type != 0x03 || !config.decoder_specific_info) continue;
-    auto bifs_config = sys::od::parse_bifs_config(*config.decoder_specific_info, config.object_type_indication, context);
-    if (!bifs_config) return bifs_config.error();
-    if (!bifs_config->is_command_stream) continue;
-    decoders[stream.es_id] = std::make_unique<bifs::Decoder>(*bifs_config, graph, context);
-    scene_streams.push_back(stream.es_id);
-  }
-  demuxer->select(scene_streams);
-  sys::demux::AccessUnit unit;
-  std::map<std::uint32_t, std::uint32_t> counts;
-  while (true) {
-    auto more = demuxer->next(unit);
-    if (!more) return more.error();
-    if (!*more) break;
-    auto decoded = decoders.at(unit.es_id)->decode_access_unit(unit.bytes, ++counts[unit.es_id]);
-    if (!decoded) return decoded.error();
-  }
-  return std::nullopt;
-}
 
 TEST(CorpusBifs, FaceScenesDecode) {
   M4F_REQUIRE_CORPUS(root);
