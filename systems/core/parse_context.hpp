@@ -15,7 +15,16 @@ struct Warning {
   std::string context;
   std::uint64_t bit_offset = Error::kNoOffset;
   std::string message;
+  std::uint32_t line = 0;  // text inputs: 1-based line and column, as in Error
+  std::uint32_t column = 0;
   std::string describe() const;
+};
+
+// Where a token of a text input starts.
+struct TextPosition {
+  std::uint64_t byte = 0;  // from the start of the input
+  std::uint32_t line = 0;  // 1-based
+  std::uint32_t column = 0;  // 1-based, in bytes
 };
 
 class ParseContext {
@@ -36,11 +45,15 @@ class ParseContext {
   std::string path() const;
 
   Error error(Errc code, std::uint64_t bit_offset, std::string message) const;
+  Error error(Errc code, TextPosition at, std::string message) const;
   void warn(std::uint64_t bit_offset, std::string message);
+  void warn(TextPosition at, std::string message);
   const std::vector<Warning>& warnings() const { return warnings_; }
   std::vector<Warning> take_warnings() { return std::exchange(warnings_, {}); }
 
  private:
+  void record(Warning warning);
+
   static constexpr std::size_t kMaxWarnings = 1000;
   Limits limits_;
   Strictness strictness_;

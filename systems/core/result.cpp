@@ -18,7 +18,9 @@ const char* errc_name(Errc code) {
 std::string Error::describe() const {
   std::string out;
   if (!file.empty()) out += file + ": ";
-  if (bit_offset != kNoOffset) {
+  if (line != 0) {
+    out += fmt::format("line {}, column {}: ", line, column);
+  } else if (bit_offset != kNoOffset) {
     out += fmt::format("byte {}", bit_offset / 8);
     if (bit_offset % 8 != 0) out += fmt::format(" (bit {})", bit_offset % 8);
     out += ": ";

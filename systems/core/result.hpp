@@ -27,8 +27,12 @@ struct Error {
   std::string context;                  // e.g. "moov/trak[2]/mdia/minf/stbl/stsz"
   std::string file;                     // empty when the input is not a file
   std::uint64_t bit_offset = kNoOffset; // from the start of the file or buffer
+  // Text inputs (.fap files) place errors by 1-based line and column (in bytes); 0 = not text.
+  std::uint32_t line = 0;
+  std::uint32_t column = 0;
 
-  // One line: "file: byte 1234 (bit 3): context: Invalid: message".
+  // One line: "file: byte 1234 (bit 3): context: Invalid: message", or for text inputs
+  // "file: line 7, column 12: context: Invalid: message".
   std::string describe() const;
 };
 
