@@ -7,3 +7,4 @@ m4face_add_test(systems_unit_tests
   mp4_round_trip_test.cpp
   demuxer_test.cpp)
 add_subdirectory(bifs)
+add_subdirectory(visual)
