@@ -1,3 +1,8 @@
-# visual unit tests.
+# visual unit tests; the .fap fixtures they read sit beside them.
 m4face_add_test(fap_tables_tests fap_tables_test.cpp)
 target_link_libraries(fap_tables_tests PRIVATE m4face::visual)
+
+m4face_add_test(fap_file_tests fap_file_test.cpp)
+target_link_libraries(fap_file_tests PRIVATE m4face::visual)
+# For a binary started by hand, without the M4FACE_SOURCE_DIR that ctest sets.
+target_compile_definitions(fap_file_tests PRIVATE M4FACE_VISUAL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}")
