@@ -4,3 +4,4 @@ m4face_add_test(corpus_dump_tests corpus_dump_test.cpp)
 add_dependencies(corpus_dump_tests m4face)
 target_compile_definitions(corpus_dump_tests PRIVATE M4FACE_BINARY="$<TARGET_FILE:m4face>"
                            M4FACE_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
+m4face_add_test(corpus_fap_tests corpus_fap_test.cpp)
