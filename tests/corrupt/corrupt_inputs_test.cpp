@@ -1,7 +1,8 @@
 // Corrupt-input regression tests. Every file in tests/corrupt/files (written by
 // make_corrupt_files.py, which prints the offsets asserted here) must give one Error naming the
-// file, the offset of the defect, the context path and what was wrong. A valid sample file cut
-// or mutated anywhere must open and read cleanly or fail the same way, and never crash.
+// file, the offset of the defect (for .fap text files its line and column), the context path and
+// what was wrong. A valid sample file cut or mutated anywhere must open and read cleanly or fail
+// the same way, and never crash.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -28,6 +29,7 @@
 #include "systems/od/bifs_config.hpp"
 #include "systems/od/commands.hpp"
 #include "systems/sl/sl_packet.hpp"
+#include "visual/fap/fap_file.hpp"
 
 namespace m4f::systems {
 namespace {
@@ -513,6 +515,115 @@ CORRUPT_FILE_TEST(SlHeaderTruncated, "sl-header-truncated.bin") {
   ASSERT_FALSE(header);
   expect_error(header.error(), this_file(),
                {Errc::Truncated, at_byte(0), "SL_PacketHeader", "packet of 3 bytes is shorter than its SL header"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// .fap text files: errors are placed by line and column (1-based), as make_corrupt_files.py
+// prints them, and the byte offset of the token is kept too.
+
+struct TextWant {
+  Errc code;
+  std::uint32_t line;
+  std::uint32_t column;
+  std::string context;
+  std::string message;
+};
+
+void expect_fap_error(const std::string& path, const TextWant& want) {
+  auto sequence = visual::read_fap_file(path);
+  ASSERT_FALSE(sequence) << path << " read";
+  const Error& error = sequence.error();
+  SCOPED_TRACE(error.describe());
+  EXPECT_EQ(errc_name(error.code), std::string(errc_name(want.code)));
+  EXPECT_EQ(error.file, path);
+  EXPECT_EQ(error.line, want.line);
+  EXPECT_EQ(error.column, want.column);
+  EXPECT_EQ(error.context, want.context);
+  EXPECT_EQ(error.message, want.message);
+  EXPECT_EQ(error_problem(error, path, fs::file_size(path)), "");
+  EXPECT_TRUE(contains(error.describe(), fmt::format("{}: line {}, column {}: ", path, want.line, want.column)));
+  // The streaming reader stops at the same place.
+  auto reader = visual::FapFileReader::open_file(path);
+  std::string streamed;
+  if (!reader) {
+    streamed = reader.error().describe();
+  } else {
+    visual::FapFrame frame;
+    for (;;) {
+      auto more = reader->next(frame);
+      if (!more) {
+        streamed = more.error().describe();
+        break;
+      }
+      if (!*more) break;
+    }
+  }
+  EXPECT_EQ(streamed, error.describe());
+}
+
+CORRUPT_FILE_TEST(FapNonnumericValue, "fap-nonnumeric-value.fap") {
+  // CRLF line ends and a comment line before the header.
+  expect_fap_error(this_file(), {Errc::Invalid, 4, 7, "frame[0]", "FAP 19 close_t_l_eyelid: 'abc' is not a number"});
+}
+
+CORRUPT_FILE_TEST(FapInfiniteValue, "fap-infinite-value.fap") {
+  expect_fap_error(this_file(), {Errc::Invalid, 3, 10, "frame[0]", "FAP 48 head_pitch: '-inf' is infinite"});
+}
+
+CORRUPT_FILE_TEST(FapNanValue, "fap-nan-value.fap") {
+  expect_fap_error(this_file(), {Errc::Invalid, 3, 3, "frame[0]", "FAP 3 open_jaw: 'nan' is NaN, not a number"});
+}
+
+CORRUPT_FILE_TEST(FapValueOutOfRange, "fap-value-out-of-range.fap") {
+  expect_fap_error(this_file(), {Errc::Invalid, 3, 7, "frame[0]",
+                                 "FAP 19 close_t_l_eyelid: '4294967296' is out of range: FAP values are integers from "
+                                 "-2147483647 to 2147483647"});
+}
+
+CORRUPT_FILE_TEST(FapVisemeSelectOutOfRange, "fap-viseme-select-out-of-range.fap") {
+  expect_fap_error(this_file(), {Errc::Invalid, 3, 5, "frame[0]", "FAP 1 viseme_select2: 15 is outside 0..14"});
+}
+
+CORRUPT_FILE_TEST(FapMaskEntryNotBinary, "fap-mask-entry-not-binary.fap") {
+  expect_fap_error(this_file(),
+                   {Errc::Invalid, 2, 5, "frame[0]/mask", "the mask entry of FAP 3 open_jaw is '2', not 0 or 1"});
+}
+
+CORRUPT_FILE_TEST(FapMaskTooShort, "fap-mask-too-short.fap") {
+  expect_fap_error(this_file(),
+                   {Errc::Invalid, 2, 120, "frame[0]/mask", "a mask line has 68 entries (or 69); this one has 60"});
+}
+
+CORRUPT_FILE_TEST(FapTooFewValues, "fap-too-few-values.fap") {
+  expect_fap_error(this_file(), {Errc::Invalid, 3, 9, "frame[0]",
+                                 "the mask calls for 3 values after the frame number; the line has 2"});
+}
+
+CORRUPT_FILE_TEST(FapTooManyValues, "fap-too-many-values.fap") {
+  expect_fap_error(this_file(), {Errc::Invalid, 3, 16, "frame[0]",
+                                 "the mask calls for 3 values after the frame number; the line has 4"});
+}
+
+CORRUPT_FILE_TEST(FapTruncatedAfterMask, "fap-truncated-after-mask.fap") {
+  expect_fap_error(this_file(), {Errc::Truncated, 5, 1, "frame[1]",
+                                 "the file ends after the mask on line 4; its values line is missing"});
+}
+
+CORRUPT_FILE_TEST(FapBapFile, "fap-bap-file.fap") {
+  expect_fap_error(this_file(),
+                   {Errc::Unsupported, 1, 1, "header", "version 0.0 is a BAP (body animation) file, not a FAP file"});
+}
+
+CORRUPT_FILE_TEST(FapUnknownVersion, "fap-unknown-version.fap") {
+  expect_fap_error(this_file(), {Errc::Unsupported, 1, 1, "header", "unknown .fap version '3.0' (2.0 and 2.1 are known)"});
+}
+
+CORRUPT_FILE_TEST(FapBadFrameRate, "fap-bad-frame-rate.fap") {
+  expect_fap_error(this_file(), {Errc::Invalid, 1, 13, "header", "frame rate '-25' is not a positive number"});
+}
+
+CORRUPT_FILE_TEST(FapNegativeFrameNumber, "fap-negative-frame-number.fap") {
+  expect_fap_error(this_file(), {Errc::Invalid, 3, 1, "frame[0]", "frame number '-1' is not a whole number"});
 }
 
 // Every file in files/ has a test, and every test's file exists.

@@ -2,8 +2,9 @@
 """Writes the corrupt-input regression files of tests/corrupt/files/, each named by its defect.
 
 Run by hand (python3, stdlib only): python3 tests/corrupt/make_corrupt_files.py
-Every file is built from scratch here: a minimal valid MP4 (or OD access unit, DSI, SL packet)
-is assembled box by box and then broken in one place. Nothing comes from an external corpus.
+Every file is built from scratch here: a minimal valid MP4 (or OD access unit, DSI, SL packet,
+.fap text file) is assembled box by box (or line by line) and then broken in one place. Nothing
+comes from an external corpus.
 For each file the script prints where the defect sits; corrupt_inputs_test.cpp asserts those
 offsets, so rerun the script and update the test together.
 """
@@ -490,14 +491,59 @@ def dsi_and_sl_files():
     write("sl-header-truncated.bin", int(bits, 2).to_bytes(3, "big"), "header needs 77 bits, 24 given")
 
 
+# ---------------------------------------------------------------------------------------------
+# .fap text files (fap-semantics.md §11), each broken in one token. The note gives the line and
+# column (1-based) of the token the reader must name.
+
+
+def fap_mask(faps, entries=68):
+    return " ".join("1" if n in faps else "0" for n in range(1, entries + 1))
+
+
+def fap_file(name, lines, bad_line, bad_token, newline="\n"):
+    """Writes lines; bad_token is located on line bad_line (1-based) for the report. Without a
+    token, the position is the end of that line (or, past the last line, the end of the file)."""
+    text = newline.join(lines) + newline
+    if bad_line > len(lines):
+        column = 1
+    elif bad_token:
+        column = lines[bad_line - 1].find(bad_token) + 1
+    else:
+        column = len(lines[bad_line - 1].rstrip()) + 1
+    write(name, text.encode(), f"line {bad_line}, column {column}")
+
+
+def fap_files():
+    header = "2.1 corrupt 25 1"
+    mask = fap_mask({3, 19, 48})
+    # CRLF and a comment, so the line count is checked across both.
+    fap_file("fap-nonnumeric-value.fap", ["# one frame", header, mask, "0 120 abc -3000"], 4, "abc", "\r\n")
+    fap_file("fap-infinite-value.fap", [header, mask, "0 120 -4 -inf"], 3, "-inf")
+    fap_file("fap-nan-value.fap", [header, mask, "0 nan -4 -3000"], 3, "nan")
+    fap_file("fap-value-out-of-range.fap", [header, mask, "0 120 4294967296 -3000"], 3, "4294967296")
+    fap_file("fap-viseme-select-out-of-range.fap", [header, fap_mask({1}), "0 3 15 32 0"], 3, "15")
+    fap_file("fap-mask-entry-not-binary.fap", [header, mask.replace("1", "2", 1), "0 120 -4 -3000"], 2, "2")
+    fap_file("fap-mask-too-short.fap", [header, fap_mask({3}, 60), "0 120"], 2, None)
+    fap_file("fap-too-few-values.fap", [header, mask, "0 120 -4"], 3, None)
+    fap_file("fap-too-many-values.fap", [header, mask, "0 120 -4 -3000 7"], 3, "7")
+    fap_file("fap-truncated-after-mask.fap", [header, fap_mask({}), "0", mask], 5, None)
+    fap_file("fap-bap-file.fap", ["0.0 bari21_1 25 1", fap_mask({}, 186), "0"], 1, "0.0")
+    fap_file("fap-unknown-version.fap", ["3.0 future 25 1", mask, "0 120 -4 -3000"], 1, "3.0")
+    fap_file("fap-bad-frame-rate.fap", ["2.1 corrupt -25 1", mask, "0 120 -4 -3000"], 1, "-25")
+    fap_file("fap-negative-frame-number.fap", [header, mask, "-1 120 -4 -3000"], 3, "-1")
+
+
 def main():
     os.makedirs(OUT, exist_ok=True)
+    # Files the fuzzers found (*.fuzz) are kept; everything else is rewritten.
     for name in os.listdir(OUT):
-        os.remove(os.path.join(OUT, name))
+        if not name.endswith(".fuzz"):
+            os.remove(os.path.join(OUT, name))
     mp4_files()
     od_track_files()
     od_files()
     dsi_and_sl_files()
+    fap_files()
     print("\n".join(REPORT))
     return 0
 
