@@ -1,8 +1,10 @@
-// A program outside the m4face tree: writes an MP4 with the installed library and reads it back.
+// A program outside the m4face tree: writes an MP4 and a .fap text with the installed library
+// and reads them back.
 #include <cstdio>
 
 #include "systems/demux/demuxer.hpp"
 #include "systems/mp4/mp4_writer.hpp"
+#include "visual/fap/fap_file.hpp"
 
 int main(int argc, char** argv) {
   namespace sys = m4f::systems;
@@ -26,5 +28,13 @@ int main(int argc, char** argv) {
   auto more = demuxer->next(unit);
   if (!more || !*more || unit.bytes.size() != 3 || unit.es_id != 1) return 1;
   std::printf("consumer: read ES %u, %zu bytes\n", unit.es_id, unit.bytes.size());
+
+  m4f::visual::FapSequence sequence;
+  sequence.frames.emplace_back().set_value(3, 120);
+  auto text = m4f::visual::format_fap(sequence);
+  if (!text) return 1;
+  auto back = m4f::visual::read_fap(sys::memory_source(std::vector<std::uint8_t>(text->begin(), text->end())));
+  if (!back || back->frames != sequence.frames) return 1;
+  std::printf("consumer: read %zu FAP frame, open_jaw %d\n", back->frames.size(), back->frames[0].value(3));
   return 0;
 }
