@@ -480,7 +480,7 @@ Error write_error(const std::string& path, std::string context, std::string mess
 Result<void> append_header(std::string& out, const FapFileHeader& header, std::uint64_t frame_count, const std::string& path) {
   // The reader takes the name as everything between version and rate, trimmed, on one line.
   const std::string& name = header.name;
-  if (name.find_first_of("\r\n") != std::string::npos) return write_error(path, "header", "the name holds a line break");
+  if (name.find('\n') != std::string::npos) return write_error(path, "header", "the name holds a line break");
   if (!name.empty() && (is_blank(name.front()) || is_blank(name.back()))) {
     return write_error(path, "header", "the name starts or ends with a blank, which a reader drops");
   }

@@ -454,6 +454,13 @@ TEST(FapWrite, RoundTrip) {
   EXPECT_EQ(back->header.name, sequence.header.name);
   EXPECT_EQ(back->header.frame_rate, sequence.header.frame_rate);
   EXPECT_EQ(back->frames, sequence.frames);
+  // A CR inside a name is a blank to the tokenizer but part of the name: it must write back.
+  auto odd = read_text("2.1 a\rb 25 0\n");
+  ASSERT_TRUE(odd) << odd.error().describe();
+  EXPECT_EQ(odd->header.name, "a\rb");
+  auto odd_back = read_text(*format_fap(*odd));
+  ASSERT_TRUE(odd_back);
+  EXPECT_EQ(odd_back->header.name, "a\rb");
   // The fixtures too, and 2.0 stays 2.0.
   for (const char* name : {"quirks.fap", "viseme_expression.fap"}) {
     auto original = read_fap_file(fixture(name).string());
