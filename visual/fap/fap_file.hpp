@@ -37,7 +37,6 @@ struct FapFileHeader {
   double frame_rate = 25.0;      // frames per second
   std::uint64_t frame_count = 0;  // as the header line declares it
   bool present = true;            // false: the file had no header line (rate from the options)
-  bool operator==(const FapFileHeader&) const = default;
 };
 
 struct FapSequence {
@@ -76,7 +75,7 @@ class FapFileReader {
   std::unique_ptr<State> state_;
 };
 
-// The whole file. `warnings`, when given, receives the reader's warnings.
+// The whole file. `warnings`, when given, receives the reader's warnings when it succeeds.
 systems::Result<FapSequence> read_fap_file(const std::string& path, FapReadOptions options = {},
                                            std::vector<systems::Warning>* warnings = nullptr);
 systems::Result<FapSequence> read_fap(std::shared_ptr<systems::ByteSource> source, FapReadOptions options = {},

@@ -40,7 +40,7 @@ class FapFrame {
   std::uint64_t number = 0;
 
   // FAP numbers are 1..68; value() and set_value() take the low-level FAPs 3..68. Other
-  // numbers are preconditions failures.
+  // numbers are precondition failures.
   FapState state(int fap) const;
   std::int32_t value(int fap) const;  // 0 while Unset
   const VisemeParams& viseme() const { return viseme_; }

@@ -1,9 +1,10 @@
-// The 68 facial animation parameters (ISO/IEC 14496-2 Annex C, the FAP table, and §6.3.11's FAP
-// groups). Source: ../shared/spec/fap-semantics.md §2–§3, data/fap_table.csv and
-// data/fap_groups.csv. FAPU, direction and group are [high]; the feature points are [high] except
-// those marked point_uncertain [medium]; QP is [medium] ([high] for FAPs 1–5); the default
-// ranges are [medium] with the conflicts C2 and C3 of fba-bitstream.md §14 settled by decisions
-// F2 and F3 (docs/DECISIONS.md).
+// The 68 facial animation parameters and their groups: the FAP table of ISO/IEC 14496-2's face
+// and body animation annex, whose text was not available. Source, as rebuilt by the spec pack:
+// ../shared/spec/fap-semantics.md §2–§3, data/fap_table.csv and data/fap_groups.csv. FAPU,
+// direction and group are [high]; the feature points are [high] except those marked
+// point_uncertain [medium]; QP is [medium] ([high] for FAPs 1–5); the default ranges are
+// [medium], with the conflicts C2 and C3 of fba-bitstream.md §14 settled by decisions F2 and F3
+// (docs/DECISIONS.md).
 #pragma once
 
 #include <array>

@@ -1,7 +1,8 @@
-// Face animation parameter units from the feature points of the neutral face (ISO/IEC 14496-2
-// Annex C, the FAPU table). Source: ../shared/spec/fap-semantics.md §4 and data/fapu.csv
-// (VisageSDK FDP::setNormFactors, cal3d Mpeg4FDP calculate_FAPU). The pairs are [high], ENS0's
-// [medium-high]; the fallback pairs are decision F6.
+// Face animation parameter units from the feature points of the neutral face: the FAPU table of
+// ISO/IEC 14496-2's face and body animation annex (text not available). Source:
+// ../shared/spec/fap-semantics.md §4 and data/fapu.csv (VisageSDK FDP::setNormFactors, cal3d
+// Mpeg4FDP calculate_FAPU). The pairs are [high], ENS0's [medium-high]; the fallback pairs are
+// decision F6.
 #pragma once
 
 #include <array>

@@ -1,7 +1,8 @@
-// The 84 MPEG-4 feature points (ISO/IEC 14496-2 Annex C, the feature point figure): labels
-// group.index in groups 2..11. Source: ../shared/spec/fap-semantics.md §5,
-// data/feature_points.csv and data/feature_point_group_sizes.csv (VisageSDK FDP.cpp group sizes
-// [high]; the descriptions are paraphrases, [low] to [high] per point as the CSV says).
+// The 84 MPEG-4 feature points, labels group.index in groups 2..11: the feature point figure of
+// ISO/IEC 14496-2's face and body animation annex (text not available). Source:
+// ../shared/spec/fap-semantics.md §5, data/feature_points.csv and
+// data/feature_point_group_sizes.csv (VisageSDK FDP.cpp group sizes [high]; the descriptions
+// are paraphrases, [low] to [high] per point as the CSV says).
 #pragma once
 
 #include <array>

@@ -1,7 +1,8 @@
-// The viseme and expression codes of FAP 1 and FAP 2 (ISO/IEC 14496-2 Annex C, the viseme and
-// facial expression tables). Source: ../shared/spec/fap-semantics.md §6, data/visemes.csv and
-// data/expressions.csv (VisageSDK FBAPs.h and Xface agree on both orders [high]; viseme 7
-// [medium]; the expression descriptions are paraphrases [medium]).
+// The viseme and expression codes of FAP 1 and FAP 2: the viseme and facial expression tables of
+// ISO/IEC 14496-2's face and body animation annex (text not available). Source:
+// ../shared/spec/fap-semantics.md §6, data/visemes.csv and data/expressions.csv (VisageSDK
+// FBAPs.h and Xface agree on both orders [high]; viseme 7 [medium]; the expression
+// descriptions are paraphrases [medium]).
 #pragma once
 
 #include <array>
