@@ -234,7 +234,7 @@ class FrameDecoder {
         expanded.push_back({held.bit_position + element.bit_position, element.width, element.value,
                             std::string(element.element), std::string(element.detail), element.depth + 1, std::nullopt});
       };
-      FrameDecoder inner(config_, graph_, context_, nested, nullptr, proto_fields_, bytes, 0);
+      FrameDecoder inner(config_, graph_, context_, nested, nullptr, proto_fields_, bytes, 0, options_);
       inner.dry_run(defs, routes);
       inner.use_names_ = use_names_;
       (void)inner.frame();

@@ -33,10 +33,11 @@ enum class QuantCategory : std::uint8_t {
 };
 
 struct QuantOptions {
-  // bifs.md §10.5 (strictness switch bifs.gpac_facedeftransform_bounds): a linear-category field
-  // with no bounds in the templates gets [0,0] as GPAC's generated tables give it, instead of
-  // (-inf,+inf); the QP range then collapses to max(0,QPmin)..min(0,QPmax).
-  bool gpac_missing_bounds = false;
+  // bifs.md §10.5: a linear-category field with no bounds in the templates gets [0,0] as GPAC's
+  // generated tables give it, instead of (-inf,+inf); the QP range then collapses to
+  // max(0,QPmin)..min(0,QPmax). On by default: MP4Box, the encoder of such streams, quantises
+  // against [0,0], and reads them back so (docs/DECISIONS.md D7).
+  bool gpac_missing_bounds = true;
   // GPAC's BD_DecMFFieldVec tests isLocal only after the whole vector, so in a vector-coded MFNode
   // field an isLocal QP stays on for all following siblings. Off: isLocal means the next sibling.
   bool gpac_vector_ignores_is_local = false;

@@ -393,14 +393,13 @@ TEST(CorpusFaceApi, Face4QuantisedFaceNodes) {
   M4F_REQUIRE_CORPUS(root);
   // source.bt writes translationDef 0 -0.1 0, but the bits hold q = 0 0 0: GPAC's encoder
   // quantised it against its table's [0, 0] bounds (fixtures README, bifs.md §10.5), and GPAC's
-  // decoder reads 0 0 0 back (dump.bt). bifs.md gives bound-less fields (-inf, +inf), so with the
-  // default options q = 0 is the QP's minimum (docs/DECISIONS.md D7); the GPAC reading is an
-  // option of the decoder.
+  // decoder reads 0 0 0 back (dump.bt), as ours does by default (docs/DECISIONS.md D7). Read
+  // with bifs.md's (-inf, +inf) for bound-less fields, q = 0 is the QP's minimum.
   SceneCheck check("face4_qp");
-  const auto gpac = decode(root, "face4_qp", std::nullopt, {.gpac_missing_bounds = true});
+  const auto gpac = decode(root, "face4_qp");
   ASSERT_TRUE(gpac);
   check_face4(check, *gpac, Vec3f{0, 0, 0});
-  const auto standard = decode(root, "face4_qp");
+  const auto standard = decode(root, "face4_qp", std::nullopt, {.gpac_missing_bounds = false});
   ASSERT_TRUE(standard);
   check_face4(check, *standard, Vec3f{-2, -2, -2});
   check.report();

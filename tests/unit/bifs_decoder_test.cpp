@@ -160,9 +160,9 @@ Vec3f decoded_translation_def(const std::optional<QuantOptions>& options) {
 
 TEST(BifsDecoder, QuantOptionsReachTheFieldDecoding) {
   // bifs.md: no bounds means (-inf, +inf), so q spans the QP's [-1, 1] (DECISIONS.md D7).
-  EXPECT_EQ(decoded_translation_def(std::nullopt), (Vec3f{-1, 1, -1 + 2.0f / 3.0f}));
-  // GPAC's [0, 0] collapses the range: every q decodes to 0, as MP4Box reads its own streams.
-  EXPECT_EQ(decoded_translation_def(QuantOptions{.gpac_missing_bounds = true}), (Vec3f{0, 0, 0}));
+  EXPECT_EQ(decoded_translation_def(QuantOptions{.gpac_missing_bounds = false}), (Vec3f{-1, 1, -1 + 2.0f / 3.0f}));
+  // GPAC's [0, 0], the default, collapses the range: every q decodes to 0, as MP4Box reads its own streams.
+  EXPECT_EQ(decoded_translation_def(std::nullopt), (Vec3f{0, 0, 0}));
 }
 
 }  // namespace

@@ -779,18 +779,19 @@ TEST(BifsQuantMissingBounds, FaceDefTransformDefaultAndGpac) {
   qp.scale_min = -2;
   qp.scale_max = 4;
   qp.scale_bits = 3;
-  // (-inf, +inf) by default: the QP range.
-  const Vec3f v = std::get<Vec3f>(decode_ok("000 111 001", quant, FieldType::SFVec3f, qp));
+  // bifs.md's (-inf, +inf): the QP range.
+  const QuantOptions standard{.gpac_missing_bounds = false};
+  const Vec3f v = std::get<Vec3f>(decode_ok("000 111 001", quant, FieldType::SFVec3f, qp, {}, standard));
   EXPECT_EQ(v, (Vec3f{-2, 4, -2 + 6.0f / 7.0f}));
-  // GPAC: [0,0] from the generated table, so the range collapses to 0..0.
-  const QuantOptions gpac{.gpac_missing_bounds = true};
-  const Vec3f g = std::get<Vec3f>(decode_ok("000 111 001", quant, FieldType::SFVec3f, qp, {}, gpac));
+  // GPAC, the default (DECISIONS.md D7): [0,0] from the generated table, so the range collapses to 0..0.
+  const QuantOptions gpac;
+  const Vec3f g = std::get<Vec3f>(decode_ok("000 111 001", quant, FieldType::SFVec3f, qp));
   EXPECT_EQ(g, (Vec3f{0, 0, 0}));
   // translationDef (category 1) likewise.
   QuantizationParameters pos = position3d(-1, 1, 2);
   const QuantField translation = QuantField::of(field("FaceDefTransform", "translationDef"));
   EXPECT_EQ(std::get<Vec3f>(decode_ok("00 11 01", translation, FieldType::SFVec3f, pos, {}, gpac)), (Vec3f{0, 0, 0}));
-  EXPECT_EQ(std::get<Vec3f>(decode_ok("00 11 01", translation, FieldType::SFVec3f, pos)),
+  EXPECT_EQ(std::get<Vec3f>(decode_ok("00 11 01", translation, FieldType::SFVec3f, pos, {}, standard)),
             (Vec3f{-1, 1, -1 + 2.0f / 3.0f}));
   // "(-I,+I)" is not "missing": Transform.translation keeps the QP range under the GPAC switch.
   EXPECT_FALSE(QuantField::of(field("Transform", "translation")).bounds_missing);
