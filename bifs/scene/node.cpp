@@ -169,6 +169,14 @@ Result<void> Node::add_script_field(FieldDecl decl) {
   return {};
 }
 
+void Node::drop_node_references() {
+  for (FieldValue& value : values_)
+    if (is_node_type(type_of(value))) value = empty_value(type_of(value));
+  for (FieldDecl& decl : script_fields_)
+    if (is_node_type(type_of(decl.default_value))) decl.default_value = empty_value(type_of(decl.default_value));
+  if (instance_ != nullptr) *instance_ = Instance{};
+}
+
 const std::vector<NodePtr>& Node::instance_body() const {
   if (instance_ == nullptr) detail::precondition_failed(fmt::format("{} is not a PROTO instance", type_name()));
   return instance_->body;
@@ -213,20 +221,6 @@ NodePtr DefTable::find_by_id(std::uint32_t id) const {
 NodePtr DefTable::find_by_name(std::string_view name) const {
   const auto found = by_name_.find(name);
   return found == by_name_.end() ? nullptr : find_by_id(found->second);
-}
-
-}  // namespace m4f::bifs
-
-namespace m4f::bifs {
-
-void Node::clear_script_node_fields() {
-  const std::size_t first = spec_ != nullptr ? spec_->fields.size() : 0;
-  for (std::size_t i = first; i < values_.size(); ++i) {
-    if (single_of(type_of(values_[i])) == FieldType::SFNode) values_[i] = empty_value(type_of(values_[i]));
-  }
-  for (auto& decl : script_fields_) {
-    if (single_of(decl.type) == FieldType::SFNode) decl.default_value = empty_value(decl.type);
-  }
 }
 
 }  // namespace m4f::bifs

@@ -137,8 +137,6 @@ class Node {
   // Script nodes only (spec().script_coding): declares one more field with its default value.
   systems::Result<void> add_script_field(FieldDecl decl);
   const std::vector<FieldDecl>& script_fields() const { return script_fields_; }
-  // Drops the nodes a Script's declared fields hold (SceneGraph's teardown of reference cycles).
-  void clear_script_node_fields();
 
   // PROTO instances: the expanded copy of the body, with IS-bound fields holding this instance's
   // values, and the body routes between those copies. Empty for EXTERNPROTO instances.
@@ -171,6 +169,9 @@ class Node {
   // Stores a checked value and forwards it through IS bindings, reporting each changed field.
   void store(std::size_t index, FieldValue value, ChangeSink sink, void* context);
   FieldValue& slot(std::size_t index);
+  // SceneGraph's teardown: drops every node this one holds (node fields, Script field
+  // declarations, the expanded PROTO body), so that no reference cycle outlives the graph.
+  void drop_node_references();
 
   const NodeSpec* spec_ = nullptr;
   ProtoPtr proto_;

@@ -75,29 +75,33 @@ std::string field_label(const Node& node, std::size_t field) {
 SceneGraph::SceneGraph(systems::Limits limits)
     : limits_(limits), counter_(std::make_shared<Node::Counter>()) {}
 
-// Script fields may hold nodes that hold the Script (VRML scripts point at their ancestors), a
-// reference cycle: the graph breaks them when it goes.
+// References that are not children (Script fields, event values, PROTO interface values and
+// defaults) may close a cycle that the acyclic rule for children does not see, so every node
+// still alive drops its nodes. All are held first, so each then dies alone, without recursion.
 SceneGraph::~SceneGraph() {
-  for (const auto& weak : scripts_) {
-    if (const NodePtr script = weak.lock()) script->clear_script_node_fields();
-  }
+  std::vector<NodePtr> alive;
+  alive.reserve(nodes_.size());
+  for (const auto& weak : nodes_)
+    if (NodePtr node = weak.lock()) alive.push_back(std::move(node));
+  for (const NodePtr& node : alive) node->drop_node_references();
 }
 
 std::uint64_t SceneGraph::node_count() const { return counter_->live; }
+
+// Entries of dead nodes (which pin the nodes' storage) are compacted away once they are as many
+// as the live nodes: the list stays within twice the live nodes at constant amortised cost.
+void SceneGraph::own(const NodePtr& node) {
+  if (nodes_.size() >= 64 && nodes_.size() >= 2 * counter_->live)
+    std::erase_if(nodes_, [](const std::weak_ptr<Node>& weak) { return weak.expired(); });
+  nodes_.push_back(node);
+}
 
 Result<NodePtr> SceneGraph::create_node(NodeTag tag) {
   if (tag >= bifs::node_count()) return make_error(Errc::Invalid, fmt::format("no node type has tag {}", tag));
   if (counter_->live >= limits_.max_node_count)
     return make_error(Errc::LimitExceeded, fmt::format("more than {} nodes", limits_.max_node_count));
   NodePtr created = std::make_shared<Node>(Node::Key{}, node(tag), counter_);
-  if (created->spec().script_coding) {
-    if (scripts_.size() >= 64 && scripts_.size() >= 2 * live_scripts_) {
-      std::erase_if(scripts_, [](const std::weak_ptr<Node>& weak) { return weak.expired(); });
-      live_scripts_ = scripts_.size();
-    }
-    scripts_.push_back(created);
-    ++live_scripts_;
-  }
+  own(created);
   return created;
 }
 
@@ -119,6 +123,7 @@ Result<NodePtr> SceneGraph::instantiate(const ProtoPtr& proto, std::uint32_t nes
   if (counter_->live >= limits_.max_node_count)
     return make_error(Errc::LimitExceeded, fmt::format("more than {} nodes", limits_.max_node_count));
   auto instance = std::make_shared<Node>(Node::Key{}, proto, counter_);
+  own(instance);
   std::unordered_map<const Node*, NodePtr> copies;
   for (const NodePtr& body_node : proto->body) {
     M4F_TRY_ASSIGN(NodePtr copy, clone(body_node, copies, nesting, 0));

@@ -58,7 +58,9 @@ class SceneGraph {
 
   const systems::Limits& limits() const { return limits_; }
 
-  // Node creation, counted against Limits::max_node_count (nodes alive from this graph).
+  // Node creation, counted against Limits::max_node_count (nodes alive from this graph). The
+  // graph owns the nodes it creates: when it goes, every one still alive drops the nodes it
+  // holds, so a NodePtr kept past the graph keeps its node's other values only.
   systems::Result<NodePtr> create_node(NodeTag tag);
   systems::Result<NodePtr> create_node(std::string_view type_name);  // Invalid if not a table node
   // A PROTO instance: interface fields at their defaults and, for a PROTO, a fresh copy of the
@@ -139,6 +141,7 @@ class SceneGraph {
     std::shared_ptr<const FieldObserver> callback;
   };
 
+  void own(const NodePtr& node);  // enters a new node in nodes_
   systems::Result<NodePtr> instantiate(const ProtoPtr& proto, std::uint32_t nesting);
   systems::Result<NodePtr> clone(const NodePtr& node, std::unordered_map<const Node*, NodePtr>& copies,
                                  std::uint32_t nesting, std::uint32_t depth);
@@ -166,8 +169,7 @@ class SceneGraph {
   std::vector<Observer> observers_;
   ObserverId next_observer_ = 1;
   std::uint32_t notifying_ = 0;  // nesting of notify(); observers are compacted at 0
-  std::vector<std::weak_ptr<Node>> scripts_;  // every Script created, to break cycles at the end
-  std::size_t live_scripts_ = 0;
+  std::vector<std::weak_ptr<Node>> nodes_;  // every node created, for the teardown
 };
 
 // Checks a route against its nodes' fields: indices, event kinds and types.

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -260,6 +261,52 @@ TEST(SceneGraph, NodeValuesMayNotMakeACycle) {
   const NodePtr mesh = make(graph, "Shape"), def_mesh = make(graph, "FaceDefMesh");
   ASSERT_TRUE(graph.set_field(*scene.fdp, "faceSceneGraph", std::vector<NodePtr>{mesh}).ok());
   EXPECT_TRUE(graph.set_field(*def_mesh, "faceSceneGraphNode", mesh).ok());
+}
+
+// References that are not children may close cycles the rule for children does not see; the
+// graph frees them when it goes, also after the scene dropped them.
+TEST(SceneGraph, TeardownFreesReferenceCycles) {
+  std::vector<std::weak_ptr<Node>> nodes;
+  {
+    SceneGraph graph;
+    // An event value holding its own node (coded in a PROTO body, where eventIns have values).
+    const NodePtr self = make(graph, "Transform");
+    set(*self, "addChildren", std::vector<NodePtr>{self});
+    // A Script field holding the Group above the Script.
+    const NodePtr group = make(graph, "Group"), script = make(graph, "Script");
+    ASSERT_TRUE(script->add_script_field({"node", FieldType::SFNode, EventKind::Field, group}).ok());
+    set(*group, "children", std::vector<NodePtr>{script});
+    // A PROTO default holding a Group that holds an instance: interface values are no children.
+    // Its body is the Transform above, so each instance copies that cycle as well.
+    auto proto = std::make_shared<Proto>();
+    proto->id = 1;
+    proto->name = "Holder";
+    const NodePtr outer = make(graph, "Group");
+    proto->interface.push_back({"held", FieldType::MFNode, EventKind::Field, std::vector<NodePtr>{outer}});
+    proto->body.push_back(self);
+    const NodePtr instance = graph.create_instance(proto).value();
+    set(*outer, "children", std::vector<NodePtr>{instance});
+    ASSERT_TRUE(graph.replace_scene({outer, {}, {proto}, {}, false}).ok());
+    ASSERT_TRUE(graph.replace_scene({}).ok());
+    nodes = {self, group, script, outer, instance, instance->instance_body().at(0)};
+  }
+  for (const auto& node : nodes) EXPECT_TRUE(node.expired());
+}
+
+TEST(SceneGraph, NodesKeptPastTheGraphDropTheirNodes) {
+  NodePtr kept;
+  std::weak_ptr<Node> child;
+  {
+    SceneGraph graph;
+    kept = make(graph, "Transform");
+    const NodePtr shape = make(graph, "Shape");
+    set(*kept, "children", std::vector<NodePtr>{shape});
+    set(*kept, "scale", Vec3f{2, 2, 2});
+    child = shape;
+  }
+  EXPECT_TRUE(child.expired());
+  EXPECT_TRUE(kept->get_if<std::vector<NodePtr>>("children")->empty());
+  EXPECT_EQ(*kept->get_if<Vec3f>("scale"), (Vec3f{2, 2, 2}));
 }
 
 TEST(SceneGraph, ObserversFilterUnsubscribeAndReenter) {
@@ -619,7 +666,6 @@ TEST(Script, KeepsSourceAndDeclaredFields) {
   EXPECT_TRUE(script->set(index_of(*script, "node"), group).ok());
   EXPECT_EQ(visit_order(group), (std::vector<std::string>{"Group", "Script"}));
   EXPECT_TRUE(graph.add_route({0, "", script, std::uint16_t(out), script, std::uint16_t(index_of(*script, "set_x"))}).ok());
-  set(*script, "node", NodePtr{});  // break the reference cycle so the nodes are freed
 }
 
 TEST(Traverse, VisitorSkipsAndLeaves) {
