@@ -496,6 +496,12 @@ CORRUPT_FILE_TEST(BifsScriptFieldIdAfterFree, "bifs-script-field-id-after-free.f
   decode_fuzz_framed_bifs(this_file());
 }
 
+// Inside a PROTO body every field is coded (ALL ids), eventIns too: a Transform's addChildren
+// held a USE of the Transform itself, a reference cycle that outlived the graph.
+CORRUPT_FILE_TEST(BifsProtoBodyEventInUsesItsNode, "bifs-proto-body-eventin-uses-its-node.fuzz") {
+  decode_fuzz_framed_bifs(this_file());
+}
+
 CORRUPT_FILE_TEST(SlHeaderTruncated, "sl-header-truncated.bin") {
   // AU start/end and RAP flags, an 8-bit AU_sequenceNumber, 32-bit DTS and CTS: with both
   // timestamp flags set the header has 77 bits, the packet 24.
