@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <set>
 #include <optional>
 
 #include <fmt/format.h>
@@ -33,6 +34,22 @@ std::string printable_detail(std::string_view detail) {
   return shown;
 }
 
+// The DEF scope of a PROTO body: its nodes with their body-local IDs (instances of other PROTOs
+// inside it are entered by their own IDs only).
+bifs::DefTable proto_body_defs(const bifs::Proto& proto) {
+  bifs::DefTable defs;
+  std::vector<bifs::NodePtr> pending(proto.body.begin(), proto.body.end());
+  std::set<const bifs::Node*> seen;
+  while (!pending.empty()) {
+    const bifs::NodePtr node = std::move(pending.back());
+    pending.pop_back();
+    if (!node || !seen.insert(node.get()).second) continue;
+    if (node->id() != 0) defs.define(node, node->id(), node->name());
+    if (!node->is_proto_instance()) bifs::for_each_child(*node, [&](const bifs::NodePtr& child) { pending.push_back(child); });
+  }
+  return defs;
+}
+
 struct SceneOptions {
   std::string path;
   std::optional<double> at;
@@ -49,13 +66,15 @@ class BtCommandSink final : public bifs::CommandSink {
  public:
   BtCommandSink(bifs::BtWriter& writer, bifs::BtDumpFramer* framer, const bifs::DefTable*& defs,
                 const bifs::DefTable& graph_defs, const std::vector<bifs::Route>*& routes,
-                const std::vector<bifs::Route>& graph_routes)
-      : writer_(writer), framer_(framer), defs_(defs), graph_defs_(graph_defs), routes_(routes), graph_routes_(graph_routes) {}
+                const std::vector<bifs::Route>& graph_routes, bool& use_names)
+      : writer_(writer), framer_(framer), defs_(defs), graph_defs_(graph_defs), routes_(routes), graph_routes_(graph_routes),
+        use_names_(use_names) {}
 
   void scene_replace(const bifs::SceneContent& content) override {
     before(bifs::BtDumpFramer::Command::SceneReplace);
     defs_ = &content.defs;
     routes_ = &content.routes;
+    use_names_ = content.use_names;  // from now on, also for the scene once it is installed
     writer_.scene_replace(content.protos, content.root, content.routes, framer_ == nullptr || framer_->scene_keyword());
     defs_ = &graph_defs_;
     routes_ = &graph_routes_;
@@ -122,6 +141,7 @@ class BtCommandSink final : public bifs::CommandSink {
   const bifs::DefTable& graph_defs_;
   const std::vector<bifs::Route>*& routes_;
   const std::vector<bifs::Route>& graph_routes_;
+  bool& use_names_;
 };
 
 json value_json(const bifs::FieldValue& value);
@@ -222,20 +242,25 @@ int run_scene(const SceneOptions& options) {
   bifs::Decoder* current_decoder = nullptr;
   const bifs::DefTable* current_defs = &graph.defs();
   const std::vector<bifs::Route>* current_routes = &graph.routes();
+  bool use_names = graph.use_names();
   bifs::BtWriterOptions writer_options;
   writer_options.command_buffer = [&](bifs::BtWriter& out, const bifs::CommandBuffer& buffer) {
     if (current_decoder == nullptr) return;
     bifs::DefTable defs = *current_defs;
-    const std::vector<bifs::Route> routes = *current_routes;
+    std::vector<bifs::Route> routes = *current_routes;
+    if (const bifs::Proto* proto = out.current_proto()) {
+      defs = proto_body_defs(*proto);
+      routes = proto->routes;
+    }
     const bifs::DefTable* nested_defs = &defs;
     const std::vector<bifs::Route>* nested_routes = &routes;
-    BtCommandSink nested(out, nullptr, nested_defs, defs, nested_routes, routes);
-    auto described = current_decoder->describe_command_buffer(buffer.bytes, defs, routes, nested);
+    BtCommandSink nested(out, nullptr, nested_defs, defs, nested_routes, routes, use_names);
+    auto described = current_decoder->describe_command_buffer(buffer.bytes, defs, routes, use_names, nested);
     if (!described) std::fprintf(stderr, "m4face scene: %s\n", described.error().describe().c_str());
   };
   bifs::BtWriter writer(writer_options);
   bifs::BtDumpFramer framer(writer, unsigned(decoders.size()), od_streams);
-  BtCommandSink sink(writer, &framer, current_defs, graph.defs(), current_routes, graph.routes());
+  BtCommandSink sink(writer, &framer, current_defs, graph.defs(), current_routes, graph.routes(), use_names);
   const bool dump_commands = options.commands && options.format == "bt";
   if (dump_commands) {
     if (auto iod = demuxer->initial_object_descriptor()) writer.raw(bt_object_descriptor(*iod, 0) + "\n");

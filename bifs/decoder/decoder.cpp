@@ -159,11 +159,12 @@ class FrameDecoder {
   const NodePtr& global_quantizer() const { return global_quantizer_; }
 
   // Commands are told to the sink only, not applied; node and route IDs resolve in `defs` and
-  // `routes`.
-  void dry_run(DefTable& defs, const std::vector<Route>& routes) {
+  // `routes`, with names coded if `use_names`.
+  void dry_run(DefTable& defs, const std::vector<Route>& routes, bool use_names) {
     apply_ = false;
     defs_ = &defs;
     routes_ = &routes;
+    use_names_ = use_names;
   }
 
   std::string_view route_name(std::uint32_t id) const {
@@ -235,8 +236,7 @@ class FrameDecoder {
                             std::string(element.element), std::string(element.detail), element.depth + 1, std::nullopt});
       };
       FrameDecoder inner(config_, graph_, context_, nested, nullptr, proto_fields_, bytes, 0, options_);
-      inner.dry_run(defs, routes);
-      inner.use_names_ = use_names_;
+      inner.dry_run(defs, routes, use_names_);
       (void)inner.frame();
       for (std::size_t byte = 0; byte < bytes.size(); ++byte) {
         expanded.push_back({held.bit_position + 8 * byte, 8, bytes[byte], "buffer byte", {}, 0, std::nullopt});
@@ -808,11 +808,10 @@ class FrameDecoder {
     const std::size_t held_before = held_trace_.size();
     DefTable body_defs;
     DefTable* outer_defs = std::exchange(defs_, &body_defs);
-    std::vector<ProtoPtr> nested;
     proto_stack_.push_back(&proto);
-    proto_scopes_.push_back(&nested);
+    proto_scopes_.push_back(&proto.protos);
     auto decoded = [&]() -> Result<void> {
-      M4F_TRY(proto_list(nested));
+      M4F_TRY(proto_list(proto.protos));
       do {
         if (proto.body.size() >= context_.limits().max_node_count) return error(Errc::LimitExceeded, "PROTO body too long");
         M4F_TRY_ASSIGN(NodePtr body_node, node(ndt("SFWorldNode"), {}));
@@ -1286,10 +1285,10 @@ class FrameDecoder {
 }  // namespace
 
 Result<void> Decoder::describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs,
-                                              const std::vector<Route>& routes, CommandSink& sink) {
+                                              const std::vector<Route>& routes, bool use_names, CommandSink& sink) {
   ScopedPath path(context_, "SFCommandBuffer");
   FrameDecoder frame(config_, graph_, context_, trace_, &sink, proto_fields_, buffer, 0, quant_options_);
-  frame.dry_run(defs, routes);
+  frame.dry_run(defs, routes, use_names);
   return frame.frame();
 }
 

@@ -86,9 +86,10 @@ class Decoder {
                                            std::uint64_t base_bit_offset = 0);
 
   // Tells `sink` the commands of an SFCommandBuffer (Conditional.buffer) without applying them,
-  // resolving node IDs in `defs` and route IDs in `routes` (those of the scene the buffer belongs to).
+  // resolving node IDs in `defs` and route IDs in `routes`, with names coded if `use_names` (all
+  // those of the scene the buffer belongs to).
   systems::Result<void> describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs,
-                                                const std::vector<Route>& routes, CommandSink& sink);
+                                                const std::vector<Route>& routes, bool use_names, CommandSink& sink);
 
   const systems::od::BifsConfig& config() const { return config_; }
 

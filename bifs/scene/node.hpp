@@ -73,6 +73,7 @@ struct Proto {
   std::vector<FieldDecl> interface;
   bool is_extern = false;
   std::vector<Url> extern_urls;  // EXTERNPROTO only
+  std::vector<std::shared_ptr<const Proto>> protos;  // PROTO only: those declared in the body
   std::vector<NodePtr> body;     // PROTO only; body.front() is what an instance renders as
   std::vector<Route> routes;     // between body nodes
   std::vector<IsBinding> is_bindings;

@@ -501,6 +501,8 @@ void BtWriter::write_protos(const std::vector<ProtoPtr>& protos) {
     }
     out_ += " {\n";
     ++indent_;
+    write_protos(proto->protos);
+    current_proto_ = proto.get();
     for (const NodePtr& node : proto->body) write_node(node, true);
     for (const Route& route : proto->routes) write_route(route, RouteForm::Statement);
     --indent_;

@@ -51,6 +51,9 @@ enum class RouteForm : std::uint8_t {
 
 class BtWriter {
  public:
+  // The PROTO whose body is being written, or null: an SFCommandBuffer there names the body's
+  // own node IDs.
+  const Proto* current_proto() const { return current_proto_; }
   explicit BtWriter(BtWriterOptions options = {});
 
   // The text so far; take() returns it and clears it (the DEF/USE memory is kept).
