@@ -363,18 +363,25 @@ class FrameDecoder {
     if (read(1, "isList") != 0) {
       do {
         M4F_TRY_ASSIGN(auto route, read_route());
-        routes.push_back(std::move(route));
+        add_unless_redundant(routes, std::move(route));
       } while (read(1, "moreRoute") != 0 && !in_.failed());
     } else {
       const auto bits = unsigned(read(5, "nbBits"));
       const auto count = read(bits, "nbRoutes");
       for (std::uint64_t i = 0; i < count && !in_.failed(); ++i) {
         M4F_TRY_ASSIGN(auto route, read_route());
-        routes.push_back(std::move(route));
+        add_unless_redundant(routes, std::move(route));
       }
     }
     if (in_.failed()) return truncated("the ROUTE list");
     return {};
+  }
+
+  // VRML97 §4.10.2: a second unnamed route along the same path is ignored, as GPAC does.
+  static void add_unless_redundant(std::vector<Route>& routes, Route route) {
+    if (route.id == 0 && std::any_of(routes.begin(), routes.end(), [&](const Route& r) { return r.same_path(route); }))
+      return;
+    routes.push_back(std::move(route));
   }
 
   Result<Route> read_route() {

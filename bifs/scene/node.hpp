@@ -56,6 +56,9 @@ struct Route {
   std::uint16_t from_field = 0;
   NodePtr to;
   std::uint16_t to_field = 0;
+  bool same_path(const Route& other) const {
+    return from == other.from && from_field == other.from_field && to == other.to && to_field == other.to_field;
+  }
 };
 
 // A PROTO body field that IS a PROTO interface field (VRML97 §4.8.3).

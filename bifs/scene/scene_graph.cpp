@@ -469,6 +469,9 @@ Result<void> check_route(const Route& route) {
 
 Result<void> SceneGraph::add_route(Route route) {
   M4F_TRY(check_route(route));
+  // VRML97 §4.10.2: redundant routing is ignored (GPAC gf_sg_route_new returns the existing route).
+  if (route.id == 0 && std::any_of(routes_.begin(), routes_.end(), [&](const Route& r) { return r.same_path(route); }))
+    return {};
   if (route.id != 0 && find_route(route.id))
     return make_error(Errc::Invalid, fmt::format("ROUTE id {} is already defined", route.id));
   if (!route.name.empty() && find_route(route.name))

@@ -528,6 +528,10 @@ TEST(SceneGraph, Routes) {
   EXPECT_FALSE(graph.add_route({2, "", mover, field(mover, "set_fraction"), mover, field(mover, "set_fraction")}).ok());
   EXPECT_FALSE(graph.add_route({2, "", mover, field(mover, "value_changed"), mover, field(mover, "value_changed")}).ok());
   EXPECT_FALSE(graph.add_route({2, "", nullptr, 0, mover, 0}).ok());
+  // VRML97 §4.10.2: redundant routing is ignored.
+  const std::size_t before = graph.routes().size();
+  ASSERT_TRUE(graph.add_route({0, "", timer, field(timer, "fraction_changed"), mover, field(mover, "set_fraction")}).ok());
+  EXPECT_EQ(graph.routes().size(), before);
   EXPECT_FALSE(graph.add_route({2, "", timer, 99, mover, 0}).ok());
   ASSERT_TRUE(graph.add_route({2, "B", mover, field(mover, "value_changed"), target, field(target, "translation")}).ok());
   ASSERT_TRUE(graph.add_route({0, "", mover, field(mover, "value_changed"), target, field(target, "center")}).ok());
