@@ -898,7 +898,9 @@ class FrameDecoder {
     NodePtr created;
     if (type.proto) {
       ScopedPath path(context_, type.proto->name);
-      M4F_TRY_ASSIGN(created, graph_.create_instance(type.proto));
+      auto instance = graph_.create_instance(type.proto);
+      if (!instance) return error(instance.error().code, instance.error().message);
+      created = std::move(*instance);
       M4F_TRY(node_body(created, false, false));
       return created;
     }

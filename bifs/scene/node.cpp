@@ -143,9 +143,10 @@ Result<void> Node::check(std::size_t index, const FieldValue& value) const {
 void Node::store(std::size_t index, FieldValue value, ChangeSink sink, void* context) {
   if (instance_ != nullptr) {
     for (const IsTarget& target : instance_->targets)
-      if (target.proto_field == index)
-        target.node->store(target.node_field, bound_value(value, target.node->field_info(target.node_field).type), sink,
-                           context);
+      if (target.proto_field == index) {
+        const FieldType body_type = target.node->field_info(target.node_field).type;
+        if (is_bindable(type_of(value), body_type)) target.node->store(target.node_field, bound_value(value, body_type), sink, context);
+      }
   }
   values_[index] = std::move(value);
   if (sink != nullptr) sink(context, *this, index);

@@ -144,9 +144,14 @@ Result<NodePtr> SceneGraph::instantiate(const ProtoPtr& proto, std::uint32_t nes
   for (const IsBinding& binding : proto->is_bindings) {
     Node::IsTarget target{copy_of(binding.node), binding.node_field, binding.proto_field};
     if (!target.node) return outside();
-    target.node->store(target.node_field,
-                       bound_value(instance->values_[target.proto_field], target.node->field_info(target.node_field).type),
-                       nullptr, nullptr);
+    // Nested PROTOs are checked only when their scope is installed, so an instance made while
+    // decoding a body can meet a binding check_proto would refuse.
+    const FieldValue& value = instance->values_[target.proto_field];
+    const FieldType body_type = target.node->field_info(target.node_field).type;
+    if (!is_bindable(type_of(value), body_type))
+      return make_error(Errc::Invalid, fmt::format("PROTO {}: a {} field IS a {} field", proto->name,
+                                                   field_type_name(body_type), field_type_name(type_of(value))));
+    target.node->store(target.node_field, bound_value(value, body_type), nullptr, nullptr);
     instance->instance_->targets.push_back(std::move(target));
   }
   for (const Route& route : proto->routes) {

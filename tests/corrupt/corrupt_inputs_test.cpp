@@ -504,6 +504,12 @@ CORRUPT_FILE_TEST(BifsProtoBodyEventInUsesItsNode, "bifs-proto-body-eventin-uses
   decode_fuzz_framed_bifs(this_file());
 }
 
+// An instance of a nested PROTO, made while its enclosing body decodes (before check_proto),
+// bound an SFString interface field to an MF body field: a precondition abort.
+CORRUPT_FILE_TEST(BifsNestedProtoIsBindingTypeMismatch, "bifs-nested-proto-is-binding-type-mismatch.fuzz") {
+  decode_fuzz_framed_bifs(this_file());
+}
+
 CORRUPT_FILE_TEST(SlHeaderTruncated, "sl-header-truncated.bin") {
   // AU start/end and RAP flags, an 8-bit AU_sequenceNumber, 32-bit DTS and CTS: with both
   // timestamp flags set the header has 77 bits, the packet 24.
