@@ -244,6 +244,7 @@ int run_scene(const SceneOptions& options) {
   const std::vector<bifs::Route>* current_routes = &graph.routes();
   bool use_names = graph.use_names();
   bifs::BtWriterOptions writer_options;
+  writer_options.find_node = [&](std::uint32_t id) { return current_defs->find_by_id(id); };
   writer_options.command_buffer = [&](bifs::BtWriter& out, const bifs::CommandBuffer& buffer) {
     if (current_decoder == nullptr) return;
     bifs::DefTable defs = *current_defs;

@@ -1170,6 +1170,13 @@ class FrameDecoder {
         return FieldValue(std::move(url));
       }
       case FieldType::SFImage: return read_image();
+      case FieldType::SFAttrRef: {
+        // BIFS v5 (Storage.storageList): a DEF'd node and one of its DEF fields (GPAC's SFAttrRef coding).
+        const std::uint32_t id = read_node_id("NodeID");
+        M4F_TRY_ASSIGN(const NodePtr referenced, defined(id));
+        M4F_TRY_ASSIGN(const FieldSpec referenced_field, coded_field(*referenced, Mode::Def, "field"));
+        return FieldValue(AttrRef{id, referenced_field.all_id});
+      }
       case FieldType::SFCommandBuffer: {
         const auto bits = unsigned(read(5, "NbBits"));
         const auto length = read(bits, "BufferSize");
