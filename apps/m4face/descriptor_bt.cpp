@@ -1,5 +1,7 @@
 #include "apps/m4face/descriptor_bt.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "systems/od/bifs_config.hpp"
@@ -8,6 +10,8 @@
 namespace m4f::app {
 namespace od = systems::od;
 namespace {
+
+constexpr std::uint8_t kSceneDescriptionStream = 0x03;
 
 class Lines {
  public:
@@ -87,7 +91,8 @@ void es_descriptor(Lines& out, const od::EsDescriptor& esd, const std::string& m
   out.number("OCRLength", sl.ocr_length);
   out.number("AU_Length", sl.au_length);
   out.close("}");
-  if (!mux_file.empty()) {
+  // GPAC's importer names the track of media streams only: a scene stream carries none.
+  if (!mux_file.empty() && esd.decoder_config.stream_type != kSceneDescriptionStream) {
     out.open("muxInfo MuxInfo {");
     out.line(fmt::format("fileName \"{}#{}\"", mux_file, esd.es_id));
     out.line("streamFormat \"MP4\"");
@@ -114,23 +119,33 @@ void descriptor_body(Lines& out, const od::ObjectDescriptor& d, const std::strin
   }
 }
 
-}  // namespace
-
-std::string bt_object_descriptor(const od::ObjectDescriptor& d, int indent, const std::string& mux_file) {
+std::string object_descriptor(const od::ObjectDescriptor& d, int indent, const std::string& mux_file, bool as_mp4_od) {
   Lines out(indent);
-  const bool url_only = d.url && d.es_descriptors.empty();
-  out.open(d.is_initial() ? "InitialObjectDescriptor {" : url_only ? "MP4ObjectDescriptor {" : "ObjectDescriptor {");
+  out.open(d.is_initial() ? "InitialObjectDescriptor {" : as_mp4_od ? "MP4ObjectDescriptor {" : "ObjectDescriptor {");
   descriptor_body(out, d, mux_file);
   out.close("}");
   return out.take();
+}
+
+bool url_only(const od::ObjectDescriptor& d) { return d.url && d.es_descriptors.empty(); }
+
+}  // namespace
+
+std::string bt_object_descriptor(const od::ObjectDescriptor& d, int indent, const std::string& mux_file) {
+  return object_descriptor(d, indent, mux_file, url_only(d));
 }
 
 std::string bt_od_command(const od::Command& command, int indent, const std::string& mux_file) {
   Lines out(indent);
   const auto ids = [](const std::vector<std::uint16_t>& list) { return fmt::format("{}", fmt::join(list, " ")); };
   if (const auto* update = std::get_if<od::ObjectDescriptorUpdate>(&command)) {
+    // GPAC rewrites an update whose ODs reference the file's tracks into plain ODs, the URL-only
+    // ones with them; an update of URL-only ODs keeps their MP4 tag.
+    const bool rewritten = std::any_of(update->descriptors.begin(), update->descriptors.end(),
+                                       [](const od::ObjectDescriptor& d) { return !d.es_descriptors.empty(); });
     out.open("UPDATE OD [");
-    for (const auto& d : update->descriptors) out.append(bt_object_descriptor(d, out.indent(), mux_file));
+    for (const auto& d : update->descriptors)
+      out.append(object_descriptor(d, out.indent(), mux_file, url_only(d) && !rewritten));
     out.close("]");
   } else if (const auto* remove = std::get_if<od::ObjectDescriptorRemove>(&command)) {
     out.line(fmt::format("REMOVE OD [{}]", ids(remove->od_ids)));
