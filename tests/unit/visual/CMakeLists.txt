@@ -6,3 +6,6 @@ m4face_add_test(fap_file_tests fap_file_test.cpp)
 target_link_libraries(fap_file_tests PRIVATE m4face::visual)
 # For a binary started by hand, without the M4FACE_SOURCE_DIR that ctest sets.
 target_compile_definitions(fap_file_tests PRIVATE M4FACE_VISUAL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}")
+
+m4face_add_test(fba_bitstream_tests fba_bitstream_test.cpp)
+target_link_libraries(fba_bitstream_tests PRIVATE m4face::visual)
