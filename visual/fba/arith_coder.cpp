@@ -82,7 +82,10 @@ ArithDecoder::ArithDecoder(std::span<const std::uint8_t> data, std::uint64_t sta
 
 unsigned ArithDecoder::raw_bit() {
   const std::uint64_t at = pos_++;
-  if (at >= size_bits_) return 0;
+  if (at >= size_bits_) {
+    read_past_end_ = true;
+    return 0;
+  }
   return (data_[at >> 3] >> (7 - (at & 7))) & 1u;
 }
 
@@ -129,6 +132,7 @@ ArithDecoder::End ArithDecoder::finish() const {
   const std::uint64_t last = logical_ - kRewindBits;  // logical_ >= 16
   end.position = after_[last % 16];
   end.past_end = end.position > size_bits_;
+  end.read_past_end = read_past_end_;
   // A missing stuffing bit in the look-ahead belongs to the next fields, which are not stuffed.
   if (missing_logical_ && *missing_logical_ <= last) end.missing_stuffing = missing_position_;
   return end;

@@ -107,6 +107,7 @@ class ArithDecoder {
   struct End {
     std::uint64_t position = 0;  // raw bit where the fields after the segment start
     bool past_end = false;       // the segment runs past the end of the data
+    bool read_past_end = false;  // some bit was read past the end (look-ahead included)
     // A zero where a stuffing 1 was due, inside the segment: its raw bit position.
     std::optional<std::uint64_t> missing_stuffing;
   };
@@ -122,6 +123,7 @@ class ArithDecoder {
   std::span<const std::uint8_t> data_;
   std::uint64_t size_bits_;
   std::uint64_t pos_;
+  bool read_past_end_ = false;
   std::uint32_t low_ = 0, high_ = kTop, code_ = 0;
   unsigned zero_run_ = 0;
   std::uint64_t logical_ = 0;

@@ -95,6 +95,8 @@ struct FbaDecoder::State {
   bool rate_known = false;
   double time = 0;
   std::uint64_t number = 0;
+  double origin_time = 0;
+  std::uint64_t origin_number = 0;
   std::uint64_t planes = 0;
   std::optional<double> next_time;  // the CTS of the AU being decoded, for its first plane
   std::optional<std::uint64_t> access_unit;
@@ -128,7 +130,7 @@ struct FbaDecoder::State {
   Result<Step> top_step(std::span<const std::uint8_t> data, std::uint64_t& at, bool at_end, std::uint64_t base_bits);
   Result<Step> plane_step(std::span<const std::uint8_t> data, std::uint64_t& at, bool at_end, std::uint64_t base_bits, FbaFrame& frame);
   Result<Plane> decode_plane(std::span<const std::uint8_t> data, std::uint64_t boundary, std::uint64_t start, bool start_code,
-                             std::uint64_t base_bits) const;
+                             bool at_end, std::uint64_t base_bits) const;
   void commit(Plane& plane, FbaFrame& frame);
 };
 
@@ -310,7 +312,7 @@ Result<Step> FbaDecoder::State::plane_step(std::span<const std::uint8_t> data, s
   if (planes >= options.limits.max_frames) {
     return error(Errc::LimitExceeded, base_bits + start, fmt::format("more than {} planes", options.limits.max_frames), plane_path());
   }
-  auto plane = decode_plane(data, at, start, start_code, base_bits);
+  auto plane = decode_plane(data, at, start, start_code, at_end, base_bits);
   if (!plane) {
     if (plane.error().code == Errc::Truncated && !at_end) return Step::NeedMore;
     coding.ready = false;  // the next plane must be intra
@@ -324,7 +326,7 @@ Result<Step> FbaDecoder::State::plane_step(std::span<const std::uint8_t> data, s
 }
 
 Result<Plane> FbaDecoder::State::decode_plane(std::span<const std::uint8_t> data, std::uint64_t boundary, std::uint64_t start,
-                                              bool start_code, std::uint64_t base_bits) const {
+                                              bool start_code, bool at_end, std::uint64_t base_bits) const {
   Plane plane;
   FbaPlaneInfo& p = plane.info;
   const std::string path = plane_path();
@@ -455,7 +457,9 @@ Result<Plane> FbaDecoder::State::decode_plane(std::span<const std::uint8_t> data
   // One arithmetic segment: reset, symbols, then the rewind of §10.
   auto end_segment = [&](const ArithDecoder& decoder, const char* what) -> Result<void> {
     const ArithDecoder::End end = decoder.finish();
-    if (end.past_end) return truncated(what);
+    // A segment's last bits decide its last symbols: with more data to come, a segment that
+    // read past the end waits for it.
+    if (end.past_end || (end.read_past_end && !at_end)) return truncated(what);
     if (end.missing_stuffing) {
       return fail(Errc::Invalid, base_bits + *end.missing_stuffing, "a 0 where the stuffing 1 after 22 zeros is due", what);
     }
@@ -573,22 +577,25 @@ void FbaDecoder::State::commit(Plane& plane, FbaFrame& frame) {
     context.pop();
   }
 
-  // Timing (§11; decision F21 for skip_frames).
+  // Timing (§11; decision F21 for skip_frames). Times count from the plane where the rate
+  // last changed, so they do not drift.
+  const double previous_rate = rate;
   if (p.frame_rate) {
     rate = p.frame_rate->value();
     rate_known = true;
   } else if (p.intra && !rate_known && planes == 0) {
     warn(p.bit_offset, fmt::format("no frame rate in the first intra plane: {} Hz assumed", rate), plane_path());
   }
-  if (planes == 0) {
-    number = p.skipped_frames;
-    time = p.skipped_frames / rate;
-  } else {
-    number += 1 + std::uint64_t{p.skipped_frames};
-    time += (1.0 + p.skipped_frames) / rate;
+  if (planes == 0 || rate != previous_rate) {
+    origin_time = planes == 0 ? 0 : time;
+    origin_number = planes == 0 ? 0 : number;
   }
+  number = planes == 0 ? p.skipped_frames : number + 1 + std::uint64_t{p.skipped_frames};
+  time = origin_time + double(number - origin_number) / rate;
   if (next_time) {
-    time = *next_time;
+    // An AU's time is the track's.
+    time = origin_time = *next_time;
+    origin_number = number;
     next_time.reset();
   }
   ++planes;

@@ -9,3 +9,6 @@ target_compile_definitions(fap_file_tests PRIVATE M4FACE_VISUAL_FIXTURES="${CMAK
 
 m4face_add_test(fba_bitstream_tests fba_bitstream_test.cpp)
 target_link_libraries(fba_bitstream_tests PRIVATE m4face::visual)
+
+m4face_add_test(fba_round_trip_tests fba_round_trip_test.cpp)
+target_link_libraries(fba_round_trip_tests PRIVATE m4face::visual)
