@@ -10,3 +10,4 @@ add_dependencies(corpus_trace_tests m4face)
 target_compile_definitions(corpus_trace_tests PRIVATE M4FACE_BINARY="$<TARGET_FILE:m4face>"
                            M4FACE_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 m4face_add_test(corpus_fap_tests corpus_fap_test.cpp)
+m4face_add_test(corpus_fba_tests corpus_fba_test.cpp)
