@@ -30,6 +30,7 @@
 #include "systems/od/commands.hpp"
 #include "systems/sl/sl_packet.hpp"
 #include "visual/fap/fap_file.hpp"
+#include "visual/fba/fba_decoder.hpp"
 
 namespace m4f::systems {
 namespace {
@@ -630,6 +631,45 @@ CORRUPT_FILE_TEST(FapBadFrameRate, "fap-bad-frame-rate.fap") {
 
 CORRUPT_FILE_TEST(FapNegativeFrameNumber, "fap-negative-frame-number.fap") {
   expect_fap_error(this_file(), {Errc::Invalid, 3, 1, "frame[0]", "frame number '-1' is not a whole number"});
+}
+
+// Raw FBA streams (decisions F15-F17): each defect is one error at the bit of the field.
+
+Error fba_error(const std::string& path, Strictness strictness = Strictness::Normal) {
+  visual::fba::FbaDecoderOptions options;
+  options.strictness = strictness;
+  auto sequence = visual::fba::read_raw_fba(path, options);
+  if (sequence) {
+    ADD_FAILURE() << path << " decoded";
+    return Error{};
+  }
+  return sequence.error();
+}
+
+CORRUPT_FILE_TEST(FbaTruncatedIntraPlane, "fba-truncated-intra-plane.fba") {
+  expect_error(fba_error(this_file()), this_file(), {Errc::Truncated, at_byte(31), "plane[0]", "the data end inside low-level FAPs"});
+}
+
+CORRUPT_FILE_TEST(FbaSegmentMode, "fba-segment-mode.fba") {
+  expect_error(fba_error(this_file()), this_file(), {Errc::Unsupported, 226, "plane[0]/header", "FBA segment (DCT) mode"});
+}
+
+CORRUPT_FILE_TEST(FbaBapData, "fba-bap-data.fba") {
+  expect_error(fba_error(this_file()), this_file(), {Errc::Unsupported, 153, "plane[0]/header", "BAP data (fba_object_mask 1x)"});
+}
+
+CORRUPT_FILE_TEST(FbaFrameRateZero, "fba-frame-rate-zero.fba") {
+  expect_error(fba_error(this_file()), this_file(), {Errc::Invalid, 156, "plane[0]/header", "frame_rate 0"});
+}
+
+CORRUPT_FILE_TEST(FbaMissingStuffingBit, "fba-missing-stuffing-bit.fba") {
+  expect_error(fba_error(this_file()), this_file(),
+               {Errc::Invalid, 253, "plane[0]/low-level FAPs", "a 0 where the stuffing 1 after 22 zeros is due"});
+}
+
+CORRUPT_FILE_TEST(FbaVisualObjectNotFba, "fba-visual-object-not-fba.fba") {
+  expect_error(fba_error(this_file()), this_file(),
+               {Errc::Unsupported, 73, "visual_object", "visual_object_type 2 is not an FBA object (0100)"});
 }
 
 // Every file in files/ has a test, and every test's file exists.

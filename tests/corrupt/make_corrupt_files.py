@@ -533,6 +533,53 @@ def fap_files():
     fap_file("fap-negative-frame-number.fap", [header, mask, "-1 120 -4 -3000"], 3, "-1")
 
 
+# ---------------------------------------------------------------------------------------------
+# Raw FBA streams (fba-bitstream.md §2-§8): headers, then planes given as bit strings (the
+# vectors of tests/unit/visual/make_fba_vectors.py), each broken in one field. The note gives the
+# file bit offset of the field the decoder must name.
+
+FBA_HEAD = bytes.fromhex("000001B062000001B523000001BA7F")  # VOS, VO of type FBA, fba_object, stuffing
+FBA_INTRA_HEADER = ("1 01 1 00011001 0000 0 0 0 00001 1 00 1 01 1000000000000000 1 00 1 00 1 00 1 00 "
+                    "1 01 010 1 00 1 00 1 00 0 0")
+FBA_INTRA_SEGMENT = "0111010000100111000001011"
+
+
+def fba_bits(planes):
+    """Planes (bit strings) after their start codes, with next_start_code() stuffing, then the
+    sequence end code; returns the bytes and the file bit offset of each plane's first bit."""
+    bits = "".join(format(b, "08b") for b in FBA_HEAD)
+    starts = []
+    for n, plane in enumerate(planes):
+        if n > 0:
+            bits += "0" + "1" * (7 - len(bits) % 8) if len(bits) % 8 else "01111111"
+        bits += format(0x000001BB, "032b")
+        starts.append(len(bits))
+        bits += plane.replace(" ", "")
+    bits += "0" + "1" * (7 - len(bits) % 8) if len(bits) % 8 else "01111111"
+    bits += format(0x000001B1, "032b")
+    return int(bits, 2).to_bytes(len(bits) // 8, "big"), starts
+
+
+def fba_files():
+    intra = FBA_INTRA_HEADER + " 0000 " + FBA_INTRA_SEGMENT
+    data, starts = fba_bits([intra])
+    cut = starts[0] // 8 + 12  # inside the FAP segment, which starts 79 bits into the plane
+    write("fba-truncated-intra-plane.fba", data[:cut], f"cut at byte {cut}, inside the plane starting at bit {starts[0]}")
+    dct = FBA_INTRA_HEADER[:-1] + "1 0000 " + FBA_INTRA_SEGMENT
+    data, starts = fba_bits([dct])
+    write("fba-segment-mode.fba", data, f"fba_object_coding_type at bit {starts[0] + 74}")
+    data, starts = fba_bits(["1 11" + intra[4:]])
+    write("fba-bap-data.fba", data, f"fba_object_mask at bit {starts[0] + 1}")
+    data, starts = fba_bits(["1 01 1 00000000 0000 0 0 0" + intra[26:]])
+    write("fba-frame-rate-zero.fba", data, f"frame_rate at bit {starts[0] + 4}")
+    # 40 zeros where the FAP segment starts: no stuffing 1 after the 22nd.
+    data, starts = fba_bits([FBA_INTRA_HEADER + " 0000 " + "0" * 40])
+    write("fba-missing-stuffing-bit.fba", data, f"stuffing due at bit {starts[0] + 79 + 22}")
+    data = bytearray(fba_bits([intra])[0])
+    data[9] = 0x13  # visual_object_type 0010, still texture
+    write("fba-visual-object-not-fba.fba", bytes(data), "visual_object_type at bit 73")
+
+
 def main():
     os.makedirs(OUT, exist_ok=True)
     # Files the fuzzers found (*.fuzz) are kept; everything else is rewritten.
@@ -544,6 +591,7 @@ def main():
     od_files()
     dsi_and_sl_files()
     fap_files()
+    fba_files()
     print("\n".join(REPORT))
     return 0
 
