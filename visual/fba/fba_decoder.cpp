@@ -660,7 +660,6 @@ Result<FbaDecoder> FbaDecoder::open(std::span<const std::uint8_t> dsi, FbaDecode
   auto state = std::make_unique<State>(std::move(options));
   state->context.push("DecoderSpecificInfo");
   std::uint64_t at = 0;
-  FbaFrame unused;
   for (;;) {
     if (state->mode != Mode::Top) break;
     M4F_TRY_ASSIGN(const Step step, state->top_step(dsi, at, true, 0));
