@@ -96,6 +96,7 @@ void SceneGraph::own(const NodePtr& node) {
   if (nodes_.size() >= 64 && nodes_.size() >= 2 * counter_->live)
     std::erase_if(nodes_, [](const std::weak_ptr<Node>& weak) { return weak.expired(); });
   nodes_.push_back(node);
+  ++nodes_created_;
 }
 
 Result<NodePtr> SceneGraph::create_node(NodeTag tag) {

@@ -85,6 +85,8 @@ class SceneGraph {
   // Limits::max_proto_nesting.
   systems::Result<NodePtr> create_instance(const ProtoPtr& proto);
   std::uint64_t node_count() const;
+  // Every node created so far, alive or not (instance body copies included): decoding work done.
+  std::uint64_t nodes_created() const { return nodes_created_; }
 
   // The scene.
   const NodePtr& root() const { return root_; }
@@ -194,6 +196,7 @@ class SceneGraph {
   ObserverId next_observer_ = 1;
   std::uint32_t notifying_ = 0;  // nesting of notify(); observers are compacted at 0
   std::vector<std::weak_ptr<Node>> nodes_;  // every node created, for the teardown
+  std::uint64_t nodes_created_ = 0;
 };
 
 // Checks a route against its nodes' fields: indices, event kinds and types.

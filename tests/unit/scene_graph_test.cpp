@@ -121,6 +121,7 @@ TEST(FieldValue, EveryTableDefaultHasItsFieldType) {
     EXPECT_EQ((*created)->field_count(), spec.fields.size());
   }
   EXPECT_EQ(graph.node_count(), 0u);  // all dropped again
+  EXPECT_EQ(graph.nodes_created(), node_count());  // but counted as created
 }
 
 TEST(Defaults, CommonNodes) {
