@@ -1,3 +1,7 @@
 add_executable(systems_bench demux_bench.cpp)
 target_link_libraries(systems_bench PRIVATE m4face::m4face benchmark::benchmark)
 m4face_warnings(systems_bench)
+
+add_executable(bifs_bench bifs_bench.cpp)
+target_link_libraries(bifs_bench PRIVATE m4face::m4face benchmark::benchmark)
+m4face_warnings(bifs_bench)
