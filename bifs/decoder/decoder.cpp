@@ -492,6 +492,8 @@ class FrameDecoder {
           const auto bits = unsigned(read(5, "nbBits"));
           const auto count = read(bits, "count");
           if (count > in_.bits_left()) return error(Errc::Invalid, "PROTO ID count exceeds the bits left");
+          // With 0-bit IDs the bits left do not bound the list: the same limit as a listed one.
+          if (count > kMaxProtosPerList) return error(Errc::LimitExceeded, "too many PROTO IDs");
           for (std::uint64_t i = 0; i < count; ++i) ids.push_back(std::uint32_t(read(config_.proto_id_bits, "protoID")));
         }
         if (in_.failed()) return truncated("ProtoDelete");

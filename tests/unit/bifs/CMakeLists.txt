@@ -23,3 +23,6 @@ target_link_libraries(bt_writer_tests PRIVATE m4face::bifs)
 
 m4face_add_test(bifs_script_tests ../bifs_script_test.cpp)
 target_link_libraries(bifs_script_tests PRIVATE m4face::bifs)
+
+m4face_add_test(bifs_gpac_regression_tests ../bifs_gpac_regressions_test.cpp)
+target_link_libraries(bifs_gpac_regression_tests PRIVATE m4face::bifs)

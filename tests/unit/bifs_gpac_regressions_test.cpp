@@ -1,0 +1,463 @@
+// GPAC's own BIFS decoder bug classes, as regression tests on hand-built hostile access units:
+//  - gpac/gpac#3324: stack overflow from unbounded recursion between gf_bifs_dec_node and the MF
+//    field decoders (BD_DecMFFieldList / BD_DecMFFieldVec) on deeply nested nodes;
+//  - gpac/gpac#1970: stack overflow in gf_bifs_dec_proto_list, which recurses into the PROTO list
+//    of every PROTO body with no nesting limit; here also overlong PROTO lists and ProtoDelete ID
+//    lists, the other ways a PROTO list grows without bound;
+//  - gpac/gpac#2058: heap-use-after-free in Q_IsTypeOn, a QuantizationParameter read through the
+//    decoder's QP state after its node was freed (its list failed, or it was deleted).
+// Each must end in a clean error (code, place, message) or decode as specified, with nothing
+// left half-applied; under ASan (make asan-test) nothing may be read after it is freed.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <bit>
+#include <string>
+#include <vector>
+
+#include "bifs/decoder/decoder.hpp"
+#include "tests/support/bifs_bits.hpp"
+
+namespace m4f::bifs {
+namespace {
+
+using systems::BitWriter;
+using systems::Errc;
+using test::write_float;
+using test::write_list_field;
+using test::write_node_header;
+
+constexpr unsigned kSceneReplaceHeader = 2 + 6 + 1;  // code, reserved, USENAMES: then the PROTO list
+
+void write_scene_replace_header(BitWriter& out) {
+  out.write(3, 2);
+  out.write(0, 6);
+  out.write(0, 1);
+}
+
+std::size_t count_of(const std::string& text, const std::string& part) {
+  std::size_t count = 0;
+  for (std::size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + part.size())) ++count;
+  return count;
+}
+
+// ---- gpac/gpac#3324: node <-> MF field recursion ----
+
+constexpr unsigned kNodeHeader = 1 + 6 + 1;  // USE, SF3DNode code, DEF
+constexpr unsigned kListLevel = 1 + 1 + 2 + 1 + kNodeHeader;      // list mode, field, MF header, item, child
+constexpr unsigned kVectorLevel = 1 + 1 + 7 + 1 + kNodeHeader;    // list mode, field, vector of 1, child
+
+// SceneReplace of Group { children [ Group { children [ ... ] } ] }, `levels` Groups in all, each
+// children field a list (BD_DecMFFieldList) or a one-item vector (BD_DecMFFieldVec).
+std::vector<std::uint8_t> nested_groups(std::uint32_t levels, bool vectors) {
+  BitWriter out;
+  write_scene_replace_header(out);
+  out.write(0, 1);  // no PROTOs
+  write_node_header(out, "SFTopNode", "Group");
+  for (std::uint32_t level = 1; level < levels; ++level) {
+    out.write(0, 1);  // list mode
+    write_list_field(out, "Group", "children");
+    if (vectors) {
+      test::write_mf_vector_header(out, 1);
+    } else {
+      out.write(0b01, 2);  // not reserved, list
+      out.write(0, 1);     // an item
+    }
+    write_node_header(out, "SF3DNode", "Group");
+  }
+  out.write(0b01, 2);  // the innermost Group: list mode, no field
+  for (std::uint32_t level = 1; level < levels; ++level) out.write(vectors ? 0b1 : 0b11, vectors ? 1 : 2);
+  out.write(0, 2);  // no ROUTEs, no more commands
+  out.align();
+  return out.take();
+}
+
+systems::od::BifsConfig v1_config(unsigned node_id_bits = 0) {
+  systems::od::BifsConfig config;
+  config.node_id_bits = node_id_bits;
+  return config;
+}
+
+// The USE bit of the first Group past the depth limit: the decoder must stop there, reading none
+// of the levels below (so a deep input costs no more than a shallow one).
+std::uint64_t first_node_past_the_limit(unsigned level_bits, std::uint32_t limit) {
+  return kSceneReplaceHeader + 1 + (1 + 3 + 1) + std::uint64_t(limit) * level_bits - kNodeHeader;
+}
+
+void expect_depth_limit(bool vectors) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v1_config(), graph, context);
+  auto decoded = decoder.decode_access_unit(nested_groups(100'000, vectors), 1);
+  ASSERT_FALSE(decoded);
+  const systems::Error& error = decoded.error();
+  EXPECT_EQ(error.code, Errc::LimitExceeded);
+  EXPECT_EQ(error.message, "nodes nested deeper than 256");
+  EXPECT_EQ(error.bit_offset, first_node_past_the_limit(vectors ? kVectorLevel : kListLevel, 256));
+  EXPECT_EQ(error.context.rfind("BIFS AU 1/command[0]/SceneReplace/Group/children/[0]/Group/", 0), 0u) << error.context;
+  EXPECT_EQ(count_of(error.context, "Group/children/[0]"), 256u);
+  EXPECT_FALSE(graph.root());  // no half scene
+  EXPECT_EQ(graph.node_count(), 0u);
+}
+
+TEST(GpacIssue3324, DeepNodeMfRecursionIsLimitExceeded) { expect_depth_limit(false); }
+
+TEST(GpacIssue3324, DeepNodeMfVectorRecursionIsLimitExceeded) { expect_depth_limit(true); }
+
+TEST(GpacIssue3324, NestingAtTheLimitDecodes) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v1_config(), graph, context);
+  auto decoded = decoder.decode_access_unit(nested_groups(256, false), 1);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(graph.node_count(), 256u);
+  EXPECT_EQ(graph.find_all(test::node_spec("Group").tag).size(), 256u);
+}
+
+// ---- gpac/gpac#1970: PROTO lists ----
+
+systems::od::BifsConfig v2_config(unsigned proto_id_bits) {
+  systems::od::BifsConfig config;
+  config.version = 2;
+  config.proto_id_bits = proto_id_bits;
+  return config;
+}
+
+constexpr unsigned kProtoIdBits = 1;
+constexpr unsigned kProtoOpening = 1 + kProtoIdBits + 1 + 1;  // moreProto, protoID, moreField, externProto
+
+// SceneReplace whose one PROTO has in its body one PROTO, which has one in its body, ... `levels`
+// deep, each body then a Group (GPAC's gf_bifs_dec_proto_list recursion); the scene is a Group.
+std::vector<std::uint8_t> nested_protos(std::uint32_t levels) {
+  BitWriter out;
+  write_scene_replace_header(out);
+  for (std::uint32_t level = 0; level < levels; ++level) {
+    out.write(1, 1);
+    out.write(0, kProtoIdBits);
+    out.write(0, 1);  // no interface field
+    out.write(0, 1);  // a PROTO, not an EXTERNPROTO: its body starts with its PROTO list
+  }
+  out.write(0, 1);  // the innermost body declares no PROTO
+  for (std::uint32_t level = 0; level < levels; ++level) {
+    write_node_header(out, "SFWorldNode", "Group");
+    out.write(0b01, 2);   // list mode, no field
+    out.write(0b0000, 4);  // no more body nodes, no ROUTEs, no quantisation or animation data
+    out.write(0, 1);      // the end of the PROTO list holding this PROTO
+  }
+  write_node_header(out, "SFTopNode", "Group");
+  out.write(0b01, 2);
+  out.write(0, 2);
+  out.align();
+  return out.take();
+}
+
+TEST(GpacIssue1970, ProtoNestingIsLimitExceeded) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v2_config(kProtoIdBits), graph, context);
+  auto decoded = decoder.decode_access_unit(nested_protos(100'000), 1);
+  ASSERT_FALSE(decoded);
+  const systems::Error& error = decoded.error();
+  EXPECT_EQ(error.code, Errc::LimitExceeded);
+  EXPECT_EQ(error.message, "PROTOs nested deeper than 64");
+  EXPECT_EQ(error.bit_offset, kSceneReplaceHeader + 64 * kProtoOpening + 1);  // just after the 65th moreProto
+  EXPECT_EQ(count_of(error.context, "/PROTO Proto0"), 64u) << error.context;
+  EXPECT_FALSE(graph.root());
+  EXPECT_TRUE(graph.protos().empty());
+}
+
+TEST(GpacIssue1970, ProtoNestingAtTheLimitDecodes) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v2_config(kProtoIdBits), graph, context);
+  auto decoded = decoder.decode_access_unit(nested_protos(64), 1);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  ASSERT_EQ(graph.protos().size(), 1u);
+  EXPECT_EQ(graph.root()->type_name(), "Group");
+}
+
+constexpr unsigned kExternProto = 1 + kProtoIdBits + 1 + 1 + 3 + 2;  // ... externProto, empty URL list, no quant/anim
+
+// SceneReplace declaring `count` EXTERNPROTOs with no field and no URL, then a Group.
+std::vector<std::uint8_t> extern_protos(std::uint32_t count) {
+  BitWriter out;
+  write_scene_replace_header(out);
+  for (std::uint32_t i = 0; i < count; ++i) {
+    out.write(1, 1);
+    out.write(i & 1, kProtoIdBits);
+    out.write(0, 1);      // no interface field
+    out.write(1, 1);      // EXTERNPROTO
+    out.write(0b011, 3);  // url: not reserved, a list, empty
+    out.write(0b00, 2);   // no quantisation or animation data
+  }
+  out.write(0, 1);
+  write_node_header(out, "SFTopNode", "Group");
+  out.write(0b01, 2);
+  out.write(0, 2);
+  out.align();
+  return out.take();
+}
+
+TEST(GpacIssue1970, ProtoListOverflowIsLimitExceeded) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v2_config(kProtoIdBits), graph, context);
+  auto decoded = decoder.decode_access_unit(extern_protos(100'000), 1);
+  ASSERT_FALSE(decoded);
+  const systems::Error& error = decoded.error();
+  EXPECT_EQ(error.code, Errc::LimitExceeded);
+  EXPECT_EQ(error.message, "more than 4096 PROTOs in one list");
+  EXPECT_EQ(error.bit_offset, kSceneReplaceHeader + 4096 * kExternProto + 1);
+  EXPECT_EQ(error.context, "BIFS AU 1/command[0]/SceneReplace");
+  EXPECT_TRUE(graph.protos().empty());
+}
+
+constexpr unsigned kProtoDeleteHeader = 2 + 2 + 8 + 1;  // Insert, extended update, ProtoDelete, isList
+
+// ProtoDelete (extended update 1) of `count` PROTO IDs, as a list (moreProto before each ID) or as
+// a vector (a count, then the IDs). With 0-bit IDs a vector costs no bits per ID, so its count is
+// bounded only by the bits left in the AU: here padded to make room for it.
+std::vector<std::uint8_t> proto_delete(std::uint32_t count, bool list, unsigned id_bits) {
+  BitWriter out;
+  out.write(0, 2);
+  out.write(1, 2);
+  out.write(1, 8);
+  out.write(list ? 1 : 0, 1);
+  if (list) {
+    for (std::uint32_t i = 0; i < count; ++i) {
+      out.write(1, 1);
+      out.write(i, id_bits);
+    }
+    out.write(0, 1);
+  } else {
+    const auto bits = unsigned(std::bit_width(count));
+    out.write(bits, 5);
+    out.write(count, bits);
+    for (std::uint32_t i = 0; i < count; ++i) out.write(i, id_bits);
+    for (std::uint32_t i = 0; i <= count; ++i) out.write(0, 1);  // no more commands, then padding
+  }
+  out.align();
+  return out.take();
+}
+
+void expect_proto_id_limit(bool list, std::uint64_t bit_offset) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v2_config(0), graph, context);
+  auto decoded = decoder.decode_access_unit(proto_delete(100'000, list, 0), 1);
+  ASSERT_FALSE(decoded);
+  EXPECT_EQ(decoded.error().code, Errc::LimitExceeded);
+  EXPECT_EQ(decoded.error().message, "too many PROTO IDs");
+  EXPECT_EQ(decoded.error().bit_offset, bit_offset);
+  EXPECT_EQ(decoded.error().context, "BIFS AU 1/command[0]/Insert");
+}
+
+TEST(GpacIssue1970, ManyProtoIdsInAListAreLimitExceeded) {
+  expect_proto_id_limit(true, kProtoDeleteHeader + 4096 + 1);  // just after the 4097th moreProto
+}
+
+TEST(GpacIssue1970, ManyProtoIdsInAVectorAreLimitExceeded) {
+  expect_proto_id_limit(false, kProtoDeleteHeader + 5 + 17);  // just after the count
+}
+
+TEST(GpacIssue1970, ProtoIdsUpToTheLimitDecode) {
+  for (const bool list : {true, false}) {
+    SceneGraph graph;
+    systems::ParseContext context;
+    Decoder decoder(v2_config(0), graph, context);
+    auto decoded = decoder.decode_access_unit(proto_delete(4096, list, 0), 1);
+    EXPECT_TRUE(decoded) << decoded.error().describe();
+  }
+}
+
+// ---- gpac/gpac#2058: quantizer state after its node is gone ----
+
+constexpr unsigned kNodeIdBits = 2;
+constexpr std::uint32_t kTransformId = 1, kQpId = 2, kOtherQpId = 3;
+constexpr unsigned kQpBits = 2;
+
+// SceneReplace of Group { children [ DEF T Transform {} ] } (T = node ID 1).
+std::vector<std::uint8_t> transform_scene() {
+  BitWriter out;
+  write_scene_replace_header(out);
+  out.write(0, 1);
+  write_node_header(out, "SFTopNode", "Group");
+  out.write(0, 1);
+  write_list_field(out, "Group", "children");
+  out.write(0b01, 2);
+  out.write(0, 1);
+  write_node_header(out, "SF3DNode", "Transform", kTransformId, kNodeIdBits);
+  out.write(0b01, 2);  // list mode, no field
+  out.write(0b11, 2);  // end of children, of Group
+  out.write(0, 2);
+  out.align();
+  return out.take();
+}
+
+// GlobalQuantizer (extended update 5) of a DEF'd QuantizationParameter quantising positions in
+// [-1, 1] on `bits` bits.
+void write_global_quantizer(BitWriter& out, std::uint32_t id, unsigned bits) {
+  out.write(0, 2);
+  out.write(1, 2);
+  out.write(5, 8);
+  test::write_position_qp(out, "SFWorldNode", 1.0f, bits, id, kNodeIdBits);
+}
+
+void write_node_delete(BitWriter& out, std::uint32_t id) {
+  out.write(1, 2);
+  out.write(0, 2);
+  out.write(id - 1, kNodeIdBits);
+}
+
+// FieldReplace of T.translation, quantised (q on kQpBits bits each) or as 32-bit floats.
+void write_translation_replace(BitWriter& out) {
+  out.write(2, 2);
+  out.write(1, 2);
+  out.write(kTransformId - 1, kNodeIdBits);
+  test::write_in_field(out, "Transform", "translation");
+}
+void write_quantized_translation(BitWriter& out, std::array<std::uint32_t, 3> q) {
+  write_translation_replace(out);
+  for (const std::uint32_t component : q) out.write(component, kQpBits);
+}
+void write_float_translation(BitWriter& out, Vec3f value) {
+  write_translation_replace(out);
+  for (const float component : {value.x, value.y, value.z}) write_float(out, component);
+}
+
+Vec3f dequantized(std::array<std::uint32_t, 3> q) {
+  return {inverse_quantize(-1, 1, kQpBits, q[0]), inverse_quantize(-1, 1, kQpBits, q[1]), inverse_quantize(-1, 1, kQpBits, q[2])};
+}
+
+std::vector<std::uint8_t> end_frame(BitWriter& out) {
+  out.write(0, 1);  // no more commands
+  out.align();
+  return out.take();
+}
+
+Vec3f translation(const SceneGraph& graph) {
+  const NodePtr transform = graph.find_by_id(kTransformId);
+  if (!transform) {
+    ADD_FAILURE() << "no node " << kTransformId;
+    return {};
+  }
+  return *transform->get_if<Vec3f>("translation");
+}
+
+// The GlobalQuantizer's node is deleted in the AU that installs it; the decoder keeps that QP
+// (it holds the node, as GPAC's scene graph registers global_qp) for the rest of the AU, the next
+// AUs and the next scene, and reads it from its own reference, not from the graph.
+TEST(GpacIssue2058, QuantizerOutlivesItsNode) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v1_config(kNodeIdBits), graph, context);
+  ASSERT_TRUE(decoder.decode_access_unit(transform_scene(), 1));
+
+  BitWriter out;
+  write_global_quantizer(out, kQpId, kQpBits);
+  out.write(1, 1);
+  write_node_delete(out, kQpId);
+  out.write(1, 1);
+  write_quantized_translation(out, {0, 3, 1});
+  auto decoded = decoder.decode_access_unit(end_frame(out), 2);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_FALSE(graph.find_by_id(kQpId));
+  EXPECT_EQ(translation(graph), dequantized({0, 3, 1}));
+
+  write_quantized_translation(out, {3, 0, 2});
+  decoded = decoder.decode_access_unit(end_frame(out), 3);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(translation(graph), dequantized({3, 0, 2}));
+
+  ASSERT_TRUE(decoder.decode_access_unit(transform_scene(), 4));  // a new scene keeps it (GPAC's gf_sg_reset)
+  write_quantized_translation(out, {1, 2, 3});
+  decoded = decoder.decode_access_unit(end_frame(out), 5);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(translation(graph), dequantized({1, 2, 3}));
+}
+
+// NodeReplace of the GlobalQuantizer's node: the GlobalQuantizer is the node it decoded, so the
+// replaced one keeps quantising, and stays alive for it.
+TEST(GpacIssue2058, QuantizerOutlivesItsReplacement) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v1_config(kNodeIdBits), graph, context);
+  ASSERT_TRUE(decoder.decode_access_unit(transform_scene(), 1));
+  BitWriter out;
+  write_global_quantizer(out, kQpId, kQpBits);
+  out.write(1, 1);
+  out.write(2, 2);  // NodeReplace of the QP by a 16-bit one, DEF'd under another ID
+  out.write(0, 2);
+  out.write(kQpId - 1, kNodeIdBits);
+  test::write_position_qp(out, "SFWorldNode", 1.0f, 16, kOtherQpId, kNodeIdBits, true);
+  out.write(1, 1);
+  write_quantized_translation(out, {2, 1, 0});
+  auto decoded = decoder.decode_access_unit(end_frame(out), 2);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_FALSE(graph.find_by_id(kQpId));
+  EXPECT_FALSE(graph.find_by_id(kOtherQpId));  // no parent holds the new QP, so it is gone too
+  EXPECT_EQ(translation(graph), dequantized({2, 1, 0}));
+}
+
+// A QP whose list fails to decode is dropped with the list; neither a later AU, nor a sibling
+// after an inner list that held a QP, may be decoded with it (GPAC's stale ActiveQP).
+TEST(GpacIssue2058, QuantizerOfAFailedListIsNotUsedLater) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v1_config(kNodeIdBits), graph, context);
+
+  BitWriter out;  // Group { children [ QP { 2 bits } Transform { <DEF field 7, which it has not> } ] }
+  write_scene_replace_header(out);
+  out.write(0, 1);
+  write_node_header(out, "SFTopNode", "Group");
+  out.write(0, 1);
+  write_list_field(out, "Group", "children");
+  out.write(0b01, 2);
+  out.write(0, 1);
+  test::write_position_qp(out, "SF3DNode", 1.0f, kQpBits);
+  out.write(0, 1);
+  write_node_header(out, "SF3DNode", "Transform");
+  out.write(0, 1);
+  out.write(0, 1);
+  out.write(7, test::node_spec("Transform").def_bits);
+  auto decoded = decoder.decode_access_unit(end_frame(out), 1);
+  ASSERT_FALSE(decoded);
+  EXPECT_EQ(decoded.error().code, Errc::Invalid);
+  EXPECT_EQ(decoded.error().message, "Transform has no field with DEF id 7");
+  EXPECT_FALSE(graph.root());
+
+  // Group { children [ Group { children [ QP { 2 bits } ] } DEF T Transform { translation 1.5 2.5 3.5 } ] }
+  write_scene_replace_header(out);
+  out.write(0, 1);
+  write_node_header(out, "SFTopNode", "Group");
+  out.write(0, 1);
+  write_list_field(out, "Group", "children");
+  out.write(0b01, 2);
+  out.write(0, 1);
+  write_node_header(out, "SF3DNode", "Group");
+  out.write(0, 1);
+  write_list_field(out, "Group", "children");
+  out.write(0b01, 2);
+  out.write(0, 1);
+  test::write_position_qp(out, "SF3DNode", 1.0f, kQpBits);
+  out.write(0b11, 2);  // end of the inner children, of the inner Group
+  out.write(0, 1);
+  write_node_header(out, "SF3DNode", "Transform", kTransformId, kNodeIdBits);
+  out.write(0, 1);
+  write_list_field(out, "Transform", "translation");
+  for (const float component : {1.5f, 2.5f, 3.5f}) write_float(out, component);
+  out.write(0b1, 1);   // end of Transform
+  out.write(0b11, 2);  // end of children, of Group
+  out.write(0, 1);     // no ROUTEs
+  decoded = decoder.decode_access_unit(end_frame(out), 2);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(translation(graph), (Vec3f{1.5f, 2.5f, 3.5f}));
+
+  write_float_translation(out, {4.5f, 5.5f, 6.5f});
+  decoded = decoder.decode_access_unit(end_frame(out), 3);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(translation(graph), (Vec3f{4.5f, 5.5f, 6.5f}));
+}
+
+}  // namespace
+}  // namespace m4f::bifs
