@@ -299,6 +299,11 @@ class FrameDecoder {
     }
     return error(result.error().code, result.error().message);
   }
+  // A node the graph would not create (a limit), located here.
+  Result<NodePtr> located(Result<NodePtr> created) const {
+    if (created) return created;
+    return error(created.error().code, created.error().message);
+  }
   Error truncated(std::string_view what) const { return error(Errc::Truncated, fmt::format("the access unit ends inside {}", what)); }
 
   std::uint32_t read_node_id(std::string_view element) { return std::uint32_t(read(config_.node_id_bits, element)) + 1; }
@@ -360,18 +365,22 @@ class FrameDecoder {
   }
 
   Result<void> route_list(std::vector<Route>& routes) {
+    const auto add = [&]() -> Result<void> {
+      if (routes.size() >= context_.limits().max_route_count) {
+        return error(Errc::LimitExceeded, fmt::format("more than {} ROUTEs", context_.limits().max_route_count));
+      }
+      M4F_TRY_ASSIGN(auto route, read_route());
+      routes.push_back(std::move(route));
+      return {};
+    };
     if (read(1, "isList") != 0) {
       do {
-        M4F_TRY_ASSIGN(auto route, read_route());
-        routes.push_back(std::move(route));
+        M4F_TRY(add());
       } while (read(1, "moreRoute") != 0 && !in_.failed());
     } else {
       const auto bits = unsigned(read(5, "nbBits"));
       const auto count = read(bits, "nbRoutes");
-      for (std::uint64_t i = 0; i < count && !in_.failed(); ++i) {
-        M4F_TRY_ASSIGN(auto route, read_route());
-        routes.push_back(std::move(route));
-      }
+      for (std::uint64_t i = 0; i < count && !in_.failed(); ++i) M4F_TRY(add());
     }
     if (in_.failed()) return truncated("the ROUTE list");
     return {};
@@ -894,13 +903,13 @@ class FrameDecoder {
     NodePtr created;
     if (type.proto) {
       ScopedPath path(context_, type.proto->name);
-      M4F_TRY_ASSIGN(created, graph_.create_instance(type.proto));
+      M4F_TRY_ASSIGN(created, located(graph_.create_instance(type.proto)));
       M4F_TRY(node_body(created, false, false));
       return created;
     }
     const NodeSpec& spec = bifs::node(type.tag);
     ScopedPath path(context_, std::string(spec.name));
-    M4F_TRY_ASSIGN(created, graph_.create_node(type.tag));
+    M4F_TRY_ASSIGN(created, located(graph_.create_node(type.tag)));
     if (read(1, "DEF") != 0) {
       const std::uint32_t id = read_node_id("NodeID");
       std::string name;

@@ -116,10 +116,10 @@ Result<NodePtr> SceneGraph::create_node(std::string_view type_name) {
 
 Result<NodePtr> SceneGraph::create_instance(const ProtoPtr& proto) {
   if (!proto) detail::precondition_failed("create_instance needs a PROTO");
-  return instantiate(proto, 0);
+  return instantiate(proto, 0, 0);
 }
 
-Result<NodePtr> SceneGraph::instantiate(const ProtoPtr& proto, std::uint32_t nesting) {
+Result<NodePtr> SceneGraph::instantiate(const ProtoPtr& proto, std::uint32_t nesting, std::uint32_t depth) {
   if (nesting > limits_.max_proto_nesting)
     return make_error(Errc::LimitExceeded,
                       fmt::format("PROTO instances nested more than {} deep", limits_.max_proto_nesting));
@@ -129,7 +129,7 @@ Result<NodePtr> SceneGraph::instantiate(const ProtoPtr& proto, std::uint32_t nes
   own(instance);
   std::unordered_map<const Node*, NodePtr> copies;
   for (const NodePtr& body_node : proto->body) {
-    M4F_TRY_ASSIGN(NodePtr copy, clone(body_node, copies, nesting, 0));
+    M4F_TRY_ASSIGN(NodePtr copy, clone(body_node, copies, nesting, depth));
     instance->instance_->body.push_back(std::move(copy));
   }
   // check_proto guaranteed every binding and route names a body node; a body edited since then
@@ -166,7 +166,7 @@ Result<NodePtr> SceneGraph::clone(const NodePtr& original, std::unordered_map<co
     return make_error(Errc::LimitExceeded, fmt::format("PROTO body deeper than {} nodes", limits_.max_node_depth));
   NodePtr copy;
   if (original->is_proto_instance()) {
-    M4F_TRY_ASSIGN(copy, instantiate(original->proto(), nesting + 1));
+    M4F_TRY_ASSIGN(copy, instantiate(original->proto(), nesting + 1, depth + 1));
   } else {
     M4F_TRY_ASSIGN(copy, create_node(original->tag()));
     copy->script_fields_ = original->script_fields_;
@@ -469,6 +469,8 @@ Result<void> check_route(const Route& route) {
 }
 
 Result<void> SceneGraph::add_route(Route route) {
+  if (routes_.size() >= limits_.max_route_count)
+    return make_error(Errc::LimitExceeded, fmt::format("more than {} ROUTEs", limits_.max_route_count));
   M4F_TRY(check_route(route));
   if (route.id != 0 && find_route(route.id))
     return make_error(Errc::Invalid, fmt::format("ROUTE id {} is already defined", route.id));

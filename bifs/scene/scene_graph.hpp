@@ -82,7 +82,7 @@ class SceneGraph {
   systems::Result<NodePtr> create_node(std::string_view type_name);  // Invalid if not a table node
   // A PROTO instance: interface fields at their defaults and, for a PROTO, a fresh copy of the
   // body with the IS bindings applied (VRML97 §4.8.3). Nested instances count against
-  // Limits::max_proto_nesting.
+  // Limits::max_proto_nesting, and the body with theirs expanded against Limits::max_node_depth.
   systems::Result<NodePtr> create_instance(const ProtoPtr& proto);
   std::uint64_t node_count() const;
   // Every node created so far, alive or not (instance body copies included): decoding work done.
@@ -133,6 +133,7 @@ class SceneGraph {
 
   // ROUTEs. A route must go from an eventOut/exposedField to an eventIn/exposedField of the same
   // type (VRML97 §4.10.2), both nodes non-NULL; a non-zero id must be new (Invalid otherwise).
+  // Past Limits::max_route_count routes, add_route is LimitExceeded.
   systems::Result<void> add_route(Route route);
   systems::Result<void> replace_route(std::uint32_t id, NodePtr from, std::uint16_t from_field, NodePtr to,
                                       std::uint16_t to_field);
@@ -167,7 +168,9 @@ class SceneGraph {
   };
 
   void own(const NodePtr& node);  // enters a new node in nodes_
-  systems::Result<NodePtr> instantiate(const ProtoPtr& proto, std::uint32_t nesting);
+  // `depth`: of the instance below the outermost instance being expanded, so that bodies nested
+  // through instances are bounded together (each call recurses), not each on its own.
+  systems::Result<NodePtr> instantiate(const ProtoPtr& proto, std::uint32_t nesting, std::uint32_t depth);
   systems::Result<NodePtr> clone(const NodePtr& node, std::unordered_map<const Node*, NodePtr>& copies,
                                  std::uint32_t nesting, std::uint32_t depth);
   systems::Result<FieldType> check_mf(const Node& node, std::size_t field) const;

@@ -47,6 +47,19 @@ inline void write_node_header(systems::BitWriter& out, std::string_view ndt, std
   if (def_id) out.write(*def_id - 1, node_id_bits);
 }
 
+// A new instance of PROTO `proto_id` in `ndt`: not USE, the escape out of the version-1 table,
+// the PROTO code (1) of the version-2 table, the ID; then not DEF.
+inline void write_proto_instance_header(systems::BitWriter& out, std::string_view ndt, std::uint32_t proto_id,
+                                        unsigned proto_id_bits) {
+  const auto tag = bifs::ndt_by_name(ndt);
+  if (!tag) bifs_bits_misuse("no NDT", ndt);
+  out.write(0, 1);
+  out.write(0, bifs::ndt_table(*tag, 1)->bits);
+  out.write(1, bifs::ndt_table(*tag, 2)->bits);
+  out.write(proto_id, proto_id_bits);
+  out.write(0, 1);
+}
+
 // One field of a node in list mode (after isMask 0): "not the end", then its DEF id.
 inline void write_list_field(systems::BitWriter& out, std::string_view node, std::string_view field) {
   out.write(0, 1);

@@ -10,12 +10,14 @@
 // left half-applied; under ASan (make asan-test) nothing may be read after it is freed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <string>
 #include <vector>
 
 #include "bifs/decoder/decoder.hpp"
+#include "bifs/scene/traverse.hpp"
 #include "tests/support/bifs_bits.hpp"
 
 namespace m4f::bifs {
@@ -268,6 +270,158 @@ TEST(GpacIssue1970, ProtoIdsUpToTheLimitDecode) {
     auto decoded = decoder.decode_access_unit(proto_delete(4096, list, 0), 1);
     EXPECT_TRUE(decoded) << decoded.error().describe();
   }
+}
+
+constexpr unsigned kChainIdBits = 6;
+
+// SceneReplace declaring PROTOs P0, P1, ...: each body a chain of `depth` Groups whose innermost
+// holds an instance of the PROTO before it (P0's holds nothing); the scene is an instance of the
+// last. Instantiating P(k) expands k bodies, one inside the other, each by a recursive call.
+struct ProtoChain {
+  std::vector<std::uint8_t> au;
+  std::vector<std::uint64_t> starts;  // the bit where each PROTO's declaration starts
+};
+ProtoChain proto_chain(std::uint32_t protos, std::uint32_t depth) {
+  BitWriter out;
+  ProtoChain chain;
+  const auto body_children = [&] {  // in a PROTO body, a list-mode field is also "not IS"
+    out.write(0b000, 3);  // list mode, not the end, not IS
+    out.write(test::field_spec("Group", "children").def_id, test::node_spec("Group").def_bits);
+    out.write(0b01, 2);
+  };
+  write_scene_replace_header(out);
+  for (std::uint32_t proto = 0; proto < protos; ++proto) {
+    chain.starts.push_back(out.bit_count());
+    out.write(1, 1);
+    out.write(proto, kChainIdBits);
+    out.write(0b000, 3);  // no interface field, not EXTERNPROTO, no PROTO in the body
+    write_node_header(out, "SFWorldNode", "Group");
+    for (std::uint32_t level = 1; level < depth; ++level) {
+      body_children();
+      out.write(0, 1);
+      write_node_header(out, "SF3DNode", "Group");
+    }
+    body_children();
+    if (proto > 0) {
+      out.write(0, 1);
+      test::write_proto_instance_header(out, "SF3DNode", proto - 1, kChainIdBits);
+      out.write(0b01, 2);  // list mode, no field
+    }
+    out.write(0b11, 2);  // end of the innermost children, of the innermost Group
+    for (std::uint32_t level = 1; level < depth; ++level) out.write(0b11, 2);
+    out.write(0b0000, 4);
+  }
+  chain.starts.push_back(out.bit_count());
+  out.write(0, 1);
+  write_node_header(out, "SFTopNode", "Group");
+  out.write(0, 1);
+  write_list_field(out, "Group", "children");
+  out.write(0b01, 2);
+  out.write(0, 1);
+  test::write_proto_instance_header(out, "SF3DNode", protos - 1, kChainIdBits);
+  out.write(0b01, 2);
+  out.write(0b11, 2);
+  out.write(0, 2);
+  out.align();
+  chain.au = out.take();
+  return chain;
+}
+
+// 64 bodies of 250 Groups are within max_proto_nesting and max_node_depth each, but expanded one
+// inside the other they recursed 16,000 calls deep: a stack overflow (found while writing these
+// tests). The expanded depth is bounded as a whole, so P2 (three bodies, 750 deep) is refused.
+TEST(GpacIssue1970, NestedInstanceExpansionIsLimitExceeded) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v2_config(kChainIdBits), graph, context);
+  const ProtoChain chain = proto_chain(64, 250);
+  auto decoded = decoder.decode_access_unit(chain.au, 1);
+  ASSERT_FALSE(decoded);
+  const systems::Error& error = decoded.error();
+  EXPECT_EQ(error.code, Errc::LimitExceeded);
+  EXPECT_EQ(error.message, "PROTO body deeper than 256 nodes");
+  EXPECT_GT(error.bit_offset, chain.starts[2]);  // located in P2's body
+  EXPECT_LT(error.bit_offset, chain.starts[3]);
+  EXPECT_EQ(error.context.rfind("BIFS AU 1/command[0]/SceneReplace/PROTO Proto2/Group/", 0), 0u) << error.context;
+  EXPECT_FALSE(graph.root());
+}
+
+TEST(GpacIssue1970, NestedInstanceExpansionWithinTheLimitDecodes) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v2_config(kChainIdBits), graph, context);
+  auto decoded = decoder.decode_access_unit(proto_chain(4, 60).au, 1);  // 4 bodies and 3 instances: 243 deep
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(graph.protos().size(), 4u);
+  std::uint32_t deepest = 0, depth = 0;
+  struct Depth final : Visitor {
+    std::uint32_t& depth;
+    std::uint32_t& deepest;
+    Depth(std::uint32_t& d, std::uint32_t& m) : depth(d), deepest(m) {}
+    bool enter(Node&) override {
+      deepest = std::max(deepest, ++depth);
+      return true;
+    }
+    void leave(Node&) override { --depth; }
+  } visitor(depth, deepest);
+  ASSERT_TRUE(traverse(graph.root(), visitor));
+  EXPECT_EQ(deepest, 1 + 4 * 60 + 4);  // the root Group, the bodies, the four instances
+}
+
+// The same class for ROUTE lists (found while writing these tests): a ROUTE between two fields of
+// a node with one IN and one OUT field, node IDs on 0 bits, is 1 bit in a vector, so 1 MB of
+// BIFS made 8 million routes (726 MB).
+std::vector<std::uint8_t> routes_scene(std::uint32_t count) {
+  BitWriter out;  // Group { children [ Shape { geometry IndexedFaceSet { coord DEF C Coordinate {} } } ] }
+  write_scene_replace_header(out);
+  out.write(0, 1);
+  write_node_header(out, "SFTopNode", "Group");
+  out.write(0, 1);
+  write_list_field(out, "Group", "children");
+  out.write(0b01, 2);
+  out.write(0, 1);
+  write_node_header(out, "SF3DNode", "Shape");
+  out.write(0, 1);
+  write_list_field(out, "Shape", "geometry");
+  write_node_header(out, "SFGeometryNode", "IndexedFaceSet");
+  out.write(0, 1);
+  write_list_field(out, "IndexedFaceSet", "coord");
+  write_node_header(out, "SFCoordinateNode", "Coordinate", 1, 0);
+  out.write(0b01, 2);
+  out.write(0b1111, 4);  // end of IndexedFaceSet, Shape, children, Group
+  out.write(0b10, 2);    // ROUTEs, as a vector
+  const auto bits = unsigned(std::bit_width(count));
+  out.write(bits, 5);
+  out.write(count, bits);
+  for (std::uint32_t i = 0; i < count; ++i) out.write(0, 1);  // not DEF; C.point to C.point
+  out.write(0, 1);
+  out.align();
+  return out.take();
+}
+
+TEST(GpacIssue1970, RouteListOverflowIsLimitExceeded) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v1_config(), graph, context);
+  auto decoded = decoder.decode_access_unit(routes_scene(1'000'000), 1);
+  ASSERT_FALSE(decoded);
+  EXPECT_EQ(decoded.error().code, Errc::LimitExceeded);
+  EXPECT_EQ(decoded.error().message, "more than 100000 ROUTEs");
+  EXPECT_EQ(decoded.error().context, "BIFS AU 1/command[0]/SceneReplace");
+  EXPECT_FALSE(graph.root());
+
+  decoded = decoder.decode_access_unit(routes_scene(100'000), 2);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(graph.routes().size(), 100'000u);
+  // One RouteInsert more: refused by the graph, skipped with a warning.
+  BitWriter out;
+  out.write(0b0011, 4);
+  out.write(0b00, 2);  // not DEF, C.point to C.point; no more commands
+  decoded = decoder.decode_access_unit([&] { out.align(); return out.take(); }(), 3);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(graph.routes().size(), 100'000u);
+  ASSERT_EQ(context.warnings().size(), 1u);
+  EXPECT_EQ(context.warnings()[0].message, "command not applied: more than 100000 ROUTEs");
 }
 
 // ---- gpac/gpac#2058: quantizer state after its node is gone ----
