@@ -175,7 +175,14 @@ class FrameDecoder {
     return route != nullptr ? std::string_view(route->name) : std::string_view();
   }
 
+  // The commands of an SFCommandBuffer `nesting` buffers deep (0: an access unit).
+  void set_buffer_nesting(std::uint32_t nesting) { buffer_nesting_ = nesting; }
+
   Result<void> frame() {
+    if (buffer_nesting_ > context_.limits().max_command_buffer_nesting) {
+      return error(Errc::LimitExceeded,
+                   fmt::format("SFCommandBuffers nested deeper than {}", context_.limits().max_command_buffer_nesting));
+    }
     auto decoded = commands();
     flush_trace();
     return decoded;
@@ -236,6 +243,7 @@ class FrameDecoder {
       };
       FrameDecoder inner(config_, graph_, context_, nested, nullptr, proto_fields_, bytes, 0, options_);
       inner.dry_run(defs, routes);
+      inner.set_buffer_nesting(buffer_nesting_ + 1);
       inner.use_names_ = use_names_;
       (void)inner.frame();
       for (std::size_t byte = 0; byte < bytes.size(); ++byte) {
@@ -1290,6 +1298,7 @@ class FrameDecoder {
   const QuantizationParameters* float_qp_ = nullptr;  // the QP of the value being read
   std::uint32_t depth_ = 0;
   std::uint32_t fdp_depth_ = 0;
+  std::uint32_t buffer_nesting_ = 0;
   std::vector<ForwardUse> forward_uses_;
   std::vector<HeldTrace> held_trace_;
 };
@@ -1301,7 +1310,13 @@ Result<void> Decoder::describe_command_buffer(std::span<const std::uint8_t> buff
   ScopedPath path(context_, "SFCommandBuffer");
   FrameDecoder frame(config_, graph_, context_, trace_, &sink, proto_fields_, buffer, 0, quant_options_);
   frame.dry_run(defs, routes);
-  return frame.frame();
+  // The sink may describe the buffers these commands hold from inside this call, as
+  // `m4face scene --commands` does: the calls in progress are the nesting.
+  ++describing_;
+  frame.set_buffer_nesting(describing_);
+  auto described = frame.frame();
+  --describing_;
+  return described;
 }
 
 Result<void> Decoder::decode_access_unit(std::span<const std::uint8_t> access_unit, std::uint32_t au_number,

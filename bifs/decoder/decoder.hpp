@@ -87,6 +87,8 @@ class Decoder {
 
   // Tells `sink` the commands of an SFCommandBuffer (Conditional.buffer) without applying them,
   // resolving node IDs in `defs` and route IDs in `routes` (those of the scene the buffer belongs to).
+  // The sink may call it again for the buffers those commands hold, up to
+  // Limits::max_command_buffer_nesting deep (LimitExceeded past it).
   systems::Result<void> describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs,
                                                 const std::vector<Route>& routes, CommandSink& sink);
 
@@ -101,6 +103,7 @@ class Decoder {
   QuantOptions quant_options_;
   ProtoFieldCache proto_fields_;
   NodePtr global_quantizer_;  // GlobalQuantizer: a scene-wide QP that outlives its AU
+  std::uint32_t describing_ = 0;  // describe_command_buffer calls in progress
 };
 
 }  // namespace m4f::bifs

@@ -24,6 +24,9 @@ struct Limits {
   std::uint32_t max_node_depth = 256;
   std::uint64_t max_node_count = 10'000'000;
   std::uint32_t max_proto_nesting = 64;
+  // SFCommandBuffers inside buffers, where their commands are decoded (traces, command dumps):
+  // each level holds all the levels below it, so each costs stack and a pass over their bytes.
+  std::uint32_t max_command_buffer_nesting = 8;
   // ROUTEs of one scene, or of one PROTO body: a coded ROUTE can take a single bit.
   std::uint64_t max_route_count = 100'000;
   std::uint64_t max_field_array_length = 50'000'000;

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -114,6 +115,118 @@ TEST(GpacIssue3324, NestingAtTheLimitDecodes) {
   ASSERT_TRUE(decoded) << decoded.error().describe();
   EXPECT_EQ(graph.node_count(), 256u);
   EXPECT_EQ(graph.find_all(test::node_spec("Group").tag).size(), 256u);
+}
+
+// The same recursion through SFCommandBuffers: a Conditional whose buffer holds a SceneReplace
+// with a Conditional whose buffer holds ..., 7 bytes a level. Applying the AU never decodes the
+// buffers; tracing it and describing it (m4face scene --trace, --commands) do, level by level.
+// Found while writing these tests: 5000 levels (35 KB) overflowed the stack of --commands, and
+// the trace took time cubic in the levels (1.7 KB: 6 s).
+std::vector<std::uint8_t> nested_command_buffers(std::uint32_t levels) {
+  std::vector<std::uint8_t> frame;
+  for (std::uint32_t level = 0; level <= levels; ++level) {
+    BitWriter out;  // SceneReplace of Group { children [ Conditional { buffer <frame> } ] }
+    write_scene_replace_header(out);
+    out.write(0, 1);
+    write_node_header(out, "SFTopNode", "Group");
+    out.write(0, 1);
+    write_list_field(out, "Group", "children");
+    out.write(0b01, 2);
+    if (level > 0) {
+      out.write(0, 1);
+      write_node_header(out, "SF3DNode", "Conditional");
+      out.write(0, 1);
+      write_list_field(out, "Conditional", "buffer");
+      const auto bits = unsigned(std::bit_width(frame.size()));
+      out.write(bits, 5);
+      out.write(frame.size(), bits);
+      out.write_bytes(frame);
+      out.write(1, 1);
+    }
+    out.write(0b11, 2);
+    out.write(0, 2);
+    out.align();
+    frame = out.take();
+  }
+  return frame;
+}
+
+TEST(GpacIssue3324, TracedCommandBufferNestingIsLimitExceeded) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v1_config(), graph, context);
+  unsigned deepest = 0;
+  std::size_t elements = 0;
+  decoder.set_trace([&](const TraceElement& element) {
+    deepest = std::max(deepest, element.depth);
+    ++elements;
+  });
+  const auto au = nested_command_buffers(2000);
+  auto decoded = decoder.decode_access_unit(au, 1);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(deepest, systems::Limits{}.max_command_buffer_nesting);  // the buffers below are traced as bytes only
+  EXPECT_LT(elements, (systems::Limits{}.max_command_buffer_nesting + 1) * au.size() + 1000);
+}
+
+// Describes the buffers of the Conditionals of each SceneReplace it is told of, from inside the
+// call, as m4face scene --commands does while it writes them.
+class NestedBufferSink final : public CommandSink {
+ public:
+  explicit NestedBufferSink(Decoder& decoder) : decoder_(decoder) {}
+  std::uint32_t deepest = 0;
+  std::optional<systems::Error> error;
+
+  void scene_replace(const SceneContent& content) override {
+    ++nesting_;
+    deepest = std::max(deepest, nesting_);
+    (void)traverse(content.root, [&](Node& node) {
+      if (!error && node.is(test::node_spec("Conditional").tag)) describe(node.get<CommandBuffer>(*node.field_index("buffer")));
+      return true;
+    });
+    --nesting_;
+  }
+  void describe(const CommandBuffer& buffer) {
+    DefTable defs;
+    auto described = decoder_.describe_command_buffer(buffer.bytes, defs, {}, *this);
+    if (!described && !error) error = described.error();
+  }
+  void node_insert(const Node&, MfPosition, const NodePtr&) override {}
+  void indexed_insert(const Node&, std::size_t, MfPosition, const FieldValue&) override {}
+  void route_insert(const Route&) override {}
+  void node_delete(const Node&, bool) override {}
+  void indexed_delete(const Node&, std::size_t, MfPosition) override {}
+  void route_delete(std::uint32_t, std::string_view) override {}
+  void node_replace(const Node&, const NodePtr&) override {}
+  void field_replace(const Node&, std::size_t, const FieldValue&) override {}
+  void indexed_replace(const Node&, std::size_t, MfPosition, const FieldValue&) override {}
+  void route_replace(const Route&) override {}
+  void proto_insert(const std::vector<ProtoPtr>&) override {}
+  void proto_delete(const std::vector<std::uint32_t>&) override {}
+  void proto_delete_all() override {}
+  void global_qp(const NodePtr&) override {}
+  void multiple_replace(const Node&, const std::vector<std::pair<std::size_t, FieldValue>>&) override {}
+  void multiple_indexed_replace(const Node&, std::size_t, const std::vector<std::pair<std::int32_t, FieldValue>>&) override {}
+  void xreplace(const XReplace&) override {}
+
+ private:
+  Decoder& decoder_;
+  std::uint32_t nesting_ = 0;
+};
+
+TEST(GpacIssue3324, DescribedCommandBufferNestingIsLimitExceeded) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v1_config(), graph, context);
+  ASSERT_TRUE(decoder.decode_access_unit(nested_command_buffers(5000), 1));
+  NestedBufferSink sink(decoder);
+  sink.scene_replace(SceneContent{graph.root(), {}, {}, {}, false});
+  const std::uint32_t limit = systems::Limits{}.max_command_buffer_nesting;
+  EXPECT_EQ(sink.deepest, limit + 1);  // the AU's scene, then `limit` buffers
+  ASSERT_TRUE(sink.error);
+  EXPECT_EQ(sink.error->code, Errc::LimitExceeded);
+  EXPECT_EQ(sink.error->message, "SFCommandBuffers nested deeper than 8");
+  EXPECT_EQ(sink.error->bit_offset, 0u);  // the start of the buffer, before any of it is read
+  EXPECT_EQ(count_of(sink.error->context, "SFCommandBuffer"), limit + 1);
 }
 
 // ---- gpac/gpac#1970: PROTO lists ----
