@@ -11,7 +11,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -453,33 +455,50 @@ CORRUPT_FILE_TEST(BifsConfigTruncated, "bifsconfig-truncated.bin") {
                {Errc::Truncated, at_byte(0), "BIFSConfig", "3 bytes are too few for a version 1 BIFSConfig"});
 }
 
-// BIFS inputs the fuzz target found, in its framing: two config bytes, then AUs separated by
-// 0xA5 (tests/fuzz/fuzz_bifs.cpp). Each once leaked a reference cycle of nodes; run under ASan
+// BIFS inputs in the fuzz target's framing: two config bytes, then AUs separated by 0xA5
+// (tests/fuzz/fuzz_bifs.cpp), decoded in order into one graph. Errors are placed in the file.
+struct FuzzFramedBifs {
+  explicit FuzzFramedBifs(const std::string& path, bool trace = false) : context({}, Strictness::Normal, path) {
+    const auto data = bytes_of(path);
+    if (data.size() < 3) {
+      ADD_FAILURE() << path << " is too short";
+      return;
+    }
+    od::BifsConfig config;
+    config.version = (data[0] & 0x80) != 0 ? 2 : 1;
+    config.node_id_bits = data[0] & 0x1F;
+    config.route_id_bits = data[1] & 0x1F;
+    config.proto_id_bits = (data[1] >> 5) & 0x07;
+    config.use_predictive_mf_field = (data[0] & 0x40) != 0;
+    bifs::Decoder decoder(config, graph, context);
+    if (trace) {
+      decoder.set_trace([this](const bifs::TraceElement& element) { deepest_trace = std::max(deepest_trace, element.depth); });
+    }
+    const std::span<const std::uint8_t> rest(data.data() + 2, data.size() - 2);
+    std::size_t start = 0;
+    for (std::size_t i = 0; i <= rest.size(); ++i) {
+      if (i < rest.size() && rest[i] != 0xA5) continue;
+      auto decoded = decoder.decode_access_unit(rest.subspan(start, i - start), std::uint32_t(errors.size() + 1),
+                                                8 * (2 + start));
+      errors.push_back(decoded ? std::nullopt : std::optional<Error>(decoded.error()));
+      start = i + 1;
+    }
+  }
+  bifs::SceneGraph graph;
+  ParseContext context;
+  std::vector<std::optional<Error>> errors;  // one per AU
+  unsigned deepest_trace = 0;
+};
+
+// Inputs the fuzzer found. Each once leaked a reference cycle of nodes; run under ASan
 // (make asan-test), LeakSanitizer checks that no node outlives the graph.
 void decode_fuzz_framed_bifs(const std::string& path) {
-  const auto data = bytes_of(path);
-  ASSERT_GE(data.size(), 3u);
-  systems::od::BifsConfig config;
-  config.version = (data[0] & 0x80) != 0 ? 2 : 1;
-  config.node_id_bits = data[0] & 0x1F;
-  config.route_id_bits = data[1] & 0x1F;
-  config.proto_id_bits = (data[1] >> 5) & 0x07;
-  config.use_predictive_mf_field = (data[0] & 0x40) != 0;
-  bifs::SceneGraph graph;
-  ParseContext context({}, Strictness::Normal, path);
-  bifs::Decoder decoder(config, graph, context);
-  const std::span<const std::uint8_t> rest(data.data() + 2, data.size() - 2);
-  std::size_t start = 0;
-  std::uint32_t au = 0;
+  const FuzzFramedBifs run(path);
   unsigned errors = 0;
-  for (std::size_t i = 0; i <= rest.size(); ++i) {
-    if (i < rest.size() && rest[i] != 0xA5) continue;
-    auto decoded = decoder.decode_access_unit(rest.subspan(start, i - start), ++au);
-    if (!decoded) {
-      ++errors;
-      EXPECT_NE(decoded.error().describe().find("BIFS AU"), std::string::npos) << decoded.error().describe();
-    }
-    start = i + 1;
+  for (const auto& error : run.errors) {
+    if (!error) continue;
+    ++errors;
+    EXPECT_NE(error->describe().find("BIFS AU"), std::string::npos) << error->describe();
   }
   EXPECT_GT(errors, 0u);
 }
@@ -502,6 +521,121 @@ CORRUPT_FILE_TEST(BifsScriptFieldIdAfterFree, "bifs-script-field-id-after-free.f
 // held a USE of the Transform itself, a reference cycle that outlived the graph.
 CORRUPT_FILE_TEST(BifsProtoBodyEventInUsesItsNode, "bifs-proto-body-eventin-uses-its-node.fuzz") {
   decode_fuzz_framed_bifs(this_file());
+}
+
+// GPAC's decoder bug classes (tests/unit/bifs_gpac_regressions_test.cpp has them at full size),
+// and the ones found with them: each stops at its limit, where make_corrupt_files.py says.
+
+std::string repeated(const std::string& part, std::size_t times) {
+  std::string text;
+  for (std::size_t i = 0; i < times; ++i) text += part;
+  return text;
+}
+
+std::optional<Error> only_error(const FuzzFramedBifs& run) {
+  EXPECT_EQ(run.errors.size(), 1u);
+  if (run.errors.empty() || !run.errors[0]) {
+    ADD_FAILURE() << "decoded";
+    return std::nullopt;
+  }
+  return run.errors[0];
+}
+
+// gpac/gpac#3324: Groups nested 600 deep.
+CORRUPT_FILE_TEST(BifsNodesNestedPastTheDepthLimit, "bifs-nodes-nested-past-the-depth-limit.fuzz") {
+  const FuzzFramedBifs run(this_file());
+  if (const auto error = only_error(run)) {
+    expect_error(*error, this_file(), {Errc::LimitExceeded, 3351,
+                                       "BIFS AU 1/command[0]/SceneReplace" + repeated("/Group/children/[0]", 256),
+                                       "nodes nested deeper than 256"});
+  }
+}
+
+// Conditionals nested 279 deep through their buffers: the AU applies (buffers are not decoded
+// then); its trace goes 8 buffers deep, and below shows their bytes only.
+CORRUPT_FILE_TEST(BifsCommandBuffersNestedPastTheLimit, "bifs-command-buffers-nested-past-the-limit.fuzz") {
+  const FuzzFramedBifs run(this_file(), true);
+  ASSERT_EQ(run.errors.size(), 1u);
+  EXPECT_FALSE(run.errors[0]);
+  EXPECT_EQ(run.deepest_trace, Limits{}.max_command_buffer_nesting);
+}
+
+// gpac/gpac#1970: PROTOs nested 200 deep.
+CORRUPT_FILE_TEST(BifsProtosNestedPastTheLimit, "bifs-protos-nested-past-the-limit.fuzz") {
+  const FuzzFramedBifs run(this_file());
+  if (const auto error = only_error(run)) {
+    expect_error(*error, this_file(), {Errc::LimitExceeded, 282,
+                                       "BIFS AU 1/command[0]/SceneReplace" + repeated("/PROTO Proto0", 64),
+                                       "PROTOs nested deeper than 64"});
+  }
+}
+
+CORRUPT_FILE_TEST(BifsProtoListPastTheLimit, "bifs-proto-list-past-the-limit.fuzz") {
+  const FuzzFramedBifs run(this_file());
+  if (const auto error = only_error(run)) {
+    expect_error(*error, this_file(),
+                 {Errc::LimitExceeded, 36890, "BIFS AU 1/command[0]/SceneReplace", "more than 4096 PROTOs in one list"});
+  }
+}
+
+CORRUPT_FILE_TEST(BifsProtoDeleteIdsPastTheLimit, "bifs-proto-delete-ids-past-the-limit.fuzz") {
+  const FuzzFramedBifs run(this_file());
+  ASSERT_EQ(run.errors.size(), 2u);
+  for (const auto& [index, bit] : {std::pair{0, 4126}, std::pair{1, 4175}}) {
+    ASSERT_TRUE(run.errors[index]) << "AU " << index + 1 << " decoded";
+    expect_error(*run.errors[index], this_file(),
+                 {Errc::LimitExceeded, std::uint64_t(bit), fmt::format("BIFS AU {}/command[0]/Insert", index + 1),
+                  "too many PROTO IDs"});
+  }
+}
+
+CORRUPT_FILE_TEST(BifsProtoInstancesNestedPastTheDepthLimit, "bifs-proto-instances-nested-past-the-depth-limit.fuzz") {
+  const FuzzFramedBifs run(this_file());
+  if (const auto error = only_error(run)) {
+    expect_error(*error, this_file(),
+                 {Errc::LimitExceeded, 11580,
+                  "BIFS AU 1/command[0]/SceneReplace/PROTO Proto2" + repeated("/Group/children/[0]", 250) + "/Proto1",
+                  "PROTO body deeper than 256 nodes"});
+  }
+}
+
+CORRUPT_FILE_TEST(BifsRouteListPastTheLimit, "bifs-route-list-past-the-limit.fuzz") {
+  const FuzzFramedBifs run(this_file());
+  if (const auto error = only_error(run)) {
+    expect_error(*error, this_file(),
+                 {Errc::LimitExceeded, 100093, "BIFS AU 1/command[0]/SceneReplace", "more than 100000 ROUTEs"});
+  }
+}
+
+bifs::Vec3f translation_of_node_1(const bifs::SceneGraph& graph) {
+  const bifs::NodePtr node = graph.find_by_id(1);
+  if (!node || node->get_if<bifs::Vec3f>("translation") == nullptr) {
+    ADD_FAILURE() << "no Transform 1";
+    return {};
+  }
+  return *node->get_if<bifs::Vec3f>("translation");
+}
+
+// gpac/gpac#2058: the QP of a failed list is dropped with it; later values are native.
+CORRUPT_FILE_TEST(BifsQuantizerOfAFailedList, "bifs-quantizer-of-a-failed-list.fuzz") {
+  const FuzzFramedBifs run(this_file());
+  ASSERT_EQ(run.errors.size(), 3u);
+  ASSERT_TRUE(run.errors[0]);
+  expect_error(*run.errors[0], this_file(),
+               {Errc::Invalid, 313, "BIFS AU 1/command[0]/SceneReplace/Group/children/[1]/Transform",
+                "Transform has no field with DEF id 7"});
+  EXPECT_FALSE(run.errors[1]);
+  EXPECT_FALSE(run.errors[2]);
+  EXPECT_EQ(translation_of_node_1(run.graph), (bifs::Vec3f{4.5f, 5.5f, 6.5f}));
+}
+
+// gpac/gpac#2058: the GlobalQuantizer's node is deleted; its QP goes on quantising.
+CORRUPT_FILE_TEST(BifsGlobalQuantizerOutlivesItsNode, "bifs-global-quantizer-outlives-its-node.fuzz") {
+  const FuzzFramedBifs run(this_file());
+  ASSERT_EQ(run.errors.size(), 3u);
+  for (const auto& error : run.errors) EXPECT_FALSE(error) << error->describe();
+  EXPECT_FALSE(run.graph.find_by_id(2));
+  EXPECT_EQ(translation_of_node_1(run.graph), (bifs::Vec3f{1, -1, bifs::inverse_quantize(-1, 1, 2, 2)}));
 }
 
 CORRUPT_FILE_TEST(SlHeaderTruncated, "sl-header-truncated.bin") {
@@ -640,7 +774,10 @@ TEST(CorruptFiles, EveryFileHasATest) {
   for (const auto& entry : fs::directory_iterator(files_dir())) present.insert(entry.path().filename().string());
   for (const auto& file : present) EXPECT_TRUE(tested.count(file)) << file << " has no CORRUPT_FILE_TEST";
   for (const auto& file : tested) EXPECT_TRUE(present.count(file)) << file << " is tested but missing";
-  for (const auto& file : present) EXPECT_LT(fs::file_size(files_dir() / file), 2048u) << file;
+  // A list past a limit of thousands of entries cannot be short: those files may take 16 KiB.
+  const std::set<std::string> long_lists = {"bifs-proto-list-past-the-limit.fuzz", "bifs-route-list-past-the-limit.fuzz"};
+  for (const auto& file : present)
+    EXPECT_LT(fs::file_size(files_dir() / file), long_lists.count(file) != 0 ? 16384u : 2048u) << file;
 }
 
 // ---------------------------------------------------------------------------------------------

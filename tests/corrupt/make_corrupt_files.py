@@ -228,8 +228,8 @@ def one_track(samples=None, chunks=None):
 REPORT = []
 
 
-def write(name, data, note):
-    assert len(data) < 2048, name
+def write(name, data, note, max_size=2048):
+    assert len(data) < max_size, name
     with open(os.path.join(OUT, name), "wb") as f:
         f.write(bytes(data))
     REPORT.append(f"{name:48s} {len(data):5d} bytes  {note}")
@@ -492,6 +492,385 @@ def dsi_and_sl_files():
 
 
 # ---------------------------------------------------------------------------------------------
+# BIFS access units in the fuzz target's framing (tests/fuzz/fuzz_bifs.cpp): two BIFSConfig bytes,
+# then AUs separated by 0xA5. Hostile inputs of GPAC's decoder bug classes (gpac/gpac#3324 node
+# recursion, #1970 PROTO lists, #2058 QP after its node) and of the ones found with them. Node
+# codes and field ids are read from bifs/spec/nodes.txt, as the decoder's tables are generated.
+
+NODES_TXT = os.path.join(os.path.dirname(OUT), "..", "..", "bifs", "spec", "nodes.txt")
+
+
+def read_node_tables():
+    nodes, ndts = {}, {}
+    node = table = None
+    with open(NODES_TXT) as f:
+        for line in f:
+            words = line.split()
+            if not words or words[0].startswith("#"):
+                continue
+            if words[0] == "node":
+                attrs = dict(w.split("=") for w in words[2:])
+                node = nodes[words[1]] = {"version": int(attrs["version"]), "fields": {},
+                                          "def_bits": int(attrs["DEF"].split("/")[1]),
+                                          "in_bits": int(attrs["IN"].split("/")[1])}
+                table = None
+            elif words[0] == "ndt":
+                attrs = dict(w.split("=") for w in words[2:])
+                table = ndts[(words[1], int(attrs["version"]))] = {"bits": int(attrs["bits"]), "codes": {}}
+                node = None
+            elif table is not None:
+                table["codes"][words[1]] = int(words[0])
+            elif node is not None:
+                cells = [c.strip() for c in line.split("|")]
+                node["fields"][cells[4]] = {"def": cells[10], "in": cells[11]}
+    return nodes, ndts
+
+
+NODES, NDTS = read_node_tables()
+
+
+class Bits:
+    """MSB-first bit writer, as systems/core/bit_writer.hpp."""
+
+    def __init__(self):
+        self.bits = []
+
+    def put(self, value, width):
+        self.bits += [(value >> (width - 1 - i)) & 1 for i in range(width)]
+
+    def float(self, value):
+        self.put(struct.unpack(">I", struct.pack(">f", value))[0], 32)
+
+    def node(self, ndt, name, def_id=None, id_bits=0):
+        """A new node of a version-1 type: not USE, its code, DEF (ID - 1) or not."""
+        table = NDTS[(ndt, 1)]
+        self.put(0, 1)
+        self.put(table["codes"][name], table["bits"])
+        self.put(1 if def_id else 0, 1)
+        if def_id:
+            self.put(def_id - 1, id_bits)
+
+    def instance(self, ndt, proto_id, id_bits):
+        """A PROTO instance: escape out of version 1, PROTO code 1 of version 2, the ID, not DEF."""
+        self.put(0, 1)
+        self.put(0, NDTS[(ndt, 1)]["bits"])
+        self.put(1, NDTS[(ndt, 2)]["bits"])
+        self.put(proto_id, id_bits)
+        self.put(0, 1)
+
+    def field(self, node, field, in_proto_body=False):
+        """A field in list mode: not the end, (in a PROTO body: not IS,) its DEF id."""
+        self.put(0, 2 if in_proto_body else 1)
+        self.put(int(NODES[node]["fields"][field]["def"]), NODES[node]["def_bits"])
+
+    def in_field(self, node, field):
+        self.put(int(NODES[node]["fields"][field]["in"]), NODES[node]["in_bits"])
+
+    def mf_list(self):
+        self.put(0b01, 2)  # not reserved, a list
+
+    def vector_count(self, count):
+        width = count.bit_length()
+        self.put(width, 5)
+        self.put(count, width)
+
+    def scene_replace(self):
+        self.put(3, 2)
+        self.put(0, 7)  # reserved, no USENAMES; the PROTO list follows
+
+    def position_qp(self, ndt, bits, def_id=None, id_bits=0):
+        """QuantizationParameter { position3DQuant TRUE, [-1, 1]^3, NbBits bits }, no QP active."""
+        self.node(ndt, "QuantizationParameter", def_id, id_bits)
+        self.put(0, 1)
+        self.field("QuantizationParameter", "position3DQuant")
+        self.put(1, 1)
+        for name, bound in (("position3DMin", -1.0), ("position3DMax", 1.0)):
+            self.field("QuantizationParameter", name)
+            for _ in range(3):
+                self.float(bound)
+        self.field("QuantizationParameter", "position3DNbBits")
+        self.put(bits, 32)
+        self.put(1, 1)
+
+    def au(self):
+        bits = self.bits + [0] * (-len(self.bits) % 8)
+        data = bytes(int("".join(map(str, bits[i:i + 8])), 2) for i in range(0, len(bits), 8))
+        self.bits = []
+        return data
+
+
+def bifs_config_bytes(version=1, node_id_bits=0, route_id_bits=0, proto_id_bits=0):
+    return bytes([(0x80 if version == 2 else 0) | node_id_bits, (proto_id_bits << 5) | route_id_bits])
+
+
+def fuzz_framed(config, units):
+    """The framing, and the file bit offset where each AU starts."""
+    data, starts = bytearray(config), []
+    for i, unit in enumerate(units):
+        assert 0xA5 not in unit, "an AU holds the separator byte"
+        if i:
+            data.append(0xA5)
+        starts.append(8 * len(data))
+        data += unit
+    return bytes(data), starts
+
+
+def bifs_files():
+    # gpac/gpac#3324: Group { children [ Group { children [ ... ] } ] } 600 deep, list-coded. The
+    # decoder stops at the 257th Group, before its USE bit.
+    out = Bits()
+    out.scene_replace()
+    out.put(0, 1)
+    out.node("SFTopNode", "Group")
+    level_start = None
+    for level in range(1, 600):
+        out.put(0, 1)
+        out.field("Group", "children")
+        out.mf_list()
+        out.put(0, 1)
+        if level == 256:
+            level_start = len(out.bits)
+        out.node("SF3DNode", "Group")
+    out.put(0b01, 2)
+    for _ in range(1, 600):
+        out.put(0b11, 2)
+    out.put(0, 2)
+    data, starts = fuzz_framed(bifs_config_bytes(), [out.au()])
+    write("bifs-nodes-nested-past-the-depth-limit.fuzz", data,
+          f"LimitExceeded at bit {starts[0] + level_start} (the 257th Group)")
+
+    # The same through SFCommandBuffers: SceneReplace { Group { children [ Conditional { buffer
+    # <the same> } ] } }, as deep as fits 2 KiB without a 0xA5 byte. Only traces and command dumps
+    # decode the buffers.
+    frame, framed = b"", None
+    for level in range(280):
+        out.scene_replace()
+        out.put(0, 1)
+        out.node("SFTopNode", "Group")
+        out.put(0, 1)
+        out.field("Group", "children")
+        out.mf_list()
+        if level:
+            out.put(0, 1)
+            out.node("SF3DNode", "Conditional")
+            out.put(0, 1)
+            out.field("Conditional", "buffer")
+            out.vector_count(len(frame))
+            for byte in frame:
+                out.put(byte, 8)
+            out.put(1, 1)
+        out.put(0b11, 2)
+        out.put(0, 2)
+        frame = out.au()
+        if 0xA5 not in frame:
+            framed = (level, frame)
+    data, _ = fuzz_framed(bifs_config_bytes(), [framed[1]])
+    write("bifs-command-buffers-nested-past-the-limit.fuzz", data, f"{framed[0]} buffers deep; traced 8 deep")
+
+    # gpac/gpac#1970: a PROTO in the body of a PROTO in the body of ... 200 deep (protoID 1 bit).
+    # The 65th moreProto is refused.
+    out.scene_replace()
+    for _ in range(200):
+        out.put(0b1000, 4)  # moreProto, protoID 0, no field, not EXTERNPROTO
+    out.put(0, 1)
+    for _ in range(200):
+        out.node("SFWorldNode", "Group")
+        out.put(0b01, 2)
+        out.put(0b00000, 5)  # no more body nodes, no ROUTEs, no quant/anim, end of the list
+    out.node("SFTopNode", "Group")
+    out.put(0b01, 2)
+    out.put(0, 2)
+    data, starts = fuzz_framed(bifs_config_bytes(version=2, proto_id_bits=1), [out.au()])
+    write("bifs-protos-nested-past-the-limit.fuzz", data,
+          f"LimitExceeded at bit {starts[0] + 9 + 64 * 4 + 1} (after the 65th moreProto)")
+
+    # 4100 EXTERNPROTOs (no field, no URL) in one list: the 4097th moreProto is refused. The list
+    # cannot be shorter than 4 KiB.
+    for _ in range(4100):
+        out.put(0b10, 2)       # moreProto, protoID 0
+        out.put(0b0101100, 7)  # no field, EXTERNPROTO, url: not reserved, list, empty; no quant/anim
+    out.bits = [1, 1] + [0] * 7 + out.bits + [0]
+    out.node("SFTopNode", "Group")
+    out.put(0b01, 2)
+    out.put(0, 2)
+    data, starts = fuzz_framed(bifs_config_bytes(version=2, proto_id_bits=1), [out.au()])
+    write("bifs-proto-list-past-the-limit.fuzz", data,
+          f"LimitExceeded at bit {starts[0] + 9 + 4096 * 9 + 1} (after the 4097th moreProto)", max_size=8192)
+
+    # ProtoDelete of 4100 PROTO IDs of 0 bits: as a list (AU 1), refused after the 4097th
+    # moreProto; as a vector of 5000 (AU 2, padded so the count fits the bits left), after the count.
+    out.put(0b0001, 4)
+    out.put(1, 8)
+    out.put(1, 1)
+    for _ in range(4100):
+        out.put(1, 1)
+    out.put(0b00, 2)
+    listed = out.au()
+    out.put(0b0001, 4)
+    out.put(1, 8)
+    out.put(0, 1)
+    out.vector_count(5000)
+    out.put(0, 5001)
+    data, starts = fuzz_framed(bifs_config_bytes(version=2), [listed, out.au()])
+    write("bifs-proto-delete-ids-past-the-limit.fuzz", data,
+          f"LimitExceeded at bits {starts[0] + 13 + 4097} and {starts[1] + 13 + 5 + 13}")
+
+    # PROTOs P0..P2, each body 250 Groups deep ending in an instance of the PROTO before it; the
+    # scene an instance of P2. Instantiating P1 inside P2's body expands two bodies, 500 deep.
+    out.scene_replace()
+    for proto in range(3):
+        out.put(1, 1)
+        out.put(proto, 2)
+        out.put(0b000, 3)  # no field, not EXTERNPROTO, no PROTO in the body
+        out.node("SFWorldNode", "Group")
+        for _ in range(1, 250):
+            out.put(0, 1)
+            out.field("Group", "children", in_proto_body=True)
+            out.mf_list()
+            out.put(0, 1)
+            out.node("SF3DNode", "Group")
+        out.put(0, 1)
+        out.field("Group", "children", in_proto_body=True)
+        out.mf_list()
+        if proto:
+            out.put(0, 1)
+            before = len(out.bits)
+            out.instance("SF3DNode", proto - 1, 2)
+            if proto == 2:
+                refused = before + 1 + 6 + 3 + 2  # after the instance's protoID
+            out.put(0b01, 2)
+        out.put(0b11, 2)
+        for _ in range(1, 250):
+            out.put(0b11, 2)
+        out.put(0b0000, 4)
+    out.put(0, 1)
+    out.node("SFTopNode", "Group")
+    out.put(0, 1)
+    out.field("Group", "children")
+    out.mf_list()
+    out.put(0, 1)
+    out.instance("SF3DNode", 2, 2)
+    out.put(0b01, 2)
+    out.put(0b11, 2)
+    out.put(0, 2)
+    data, starts = fuzz_framed(bifs_config_bytes(version=2, proto_id_bits=2), [out.au()])
+    write("bifs-proto-instances-nested-past-the-depth-limit.fuzz", data,
+          f"LimitExceeded at bit {starts[0] + refused} (P1 instantiated in P2's body)")
+
+    # 100,001 ROUTEs of one bit (not DEF; C.point to C.point, node IDs on 0 bits) in a vector:
+    # the 100,001st is refused. The list cannot be shorter than 12 KiB.
+    out.scene_replace()
+    out.put(0, 1)
+    out.node("SFTopNode", "Group")
+    out.put(0, 1)
+    out.field("Group", "children")
+    out.mf_list()
+    out.put(0, 1)
+    out.node("SF3DNode", "Shape")
+    out.put(0, 1)
+    out.field("Shape", "geometry")
+    out.node("SFGeometryNode", "IndexedFaceSet")
+    out.put(0, 1)
+    out.field("IndexedFaceSet", "coord")
+    out.node("SFCoordinateNode", "Coordinate", 1, 0)
+    out.put(0b01, 2)
+    out.put(0b1111, 4)
+    out.put(0b10, 2)  # ROUTEs, a vector
+    out.vector_count(100001)
+    refused = len(out.bits) + 100000
+    out.put(0, 100001 + 1)
+    data, starts = fuzz_framed(bifs_config_bytes(), [out.au()])
+    write("bifs-route-list-past-the-limit.fuzz", data,
+          f"LimitExceeded at bit {starts[0] + refused} (the 100,001st ROUTE)", max_size=16384)
+
+    # gpac/gpac#2058, a QP dropped with its failed list: AU 1, Group { children [ QP { 3 bits }
+    # Transform { <DEF field 7> } ] } fails; AU 2, Group { children [ Group { children [ QP ] }
+    # DEF T Transform { translation 1.5 2.5 3.5 } ] }; AU 3, FieldReplace of T.translation with
+    # 4.5 5.5 6.5. Neither may be read under the dropped QP, nor the inner one.
+    out.scene_replace()
+    out.put(0, 1)
+    out.node("SFTopNode", "Group")
+    out.put(0, 1)
+    out.field("Group", "children")
+    out.mf_list()
+    out.put(0, 1)
+    out.position_qp("SF3DNode", 3)
+    out.put(0, 1)
+    out.node("SF3DNode", "Transform")
+    out.put(0b00, 2)
+    out.put(7, NODES["Transform"]["def_bits"])
+    refused = len(out.bits)
+    out.put(0, 1)
+    failed = out.au()
+    out.scene_replace()
+    out.put(0, 1)
+    out.node("SFTopNode", "Group")
+    out.put(0, 1)
+    out.field("Group", "children")
+    out.mf_list()
+    out.put(0, 1)
+    out.node("SF3DNode", "Group")
+    out.put(0, 1)
+    out.field("Group", "children")
+    out.mf_list()
+    out.put(0, 1)
+    out.position_qp("SF3DNode", 2)
+    out.put(0b11, 2)
+    out.put(0, 1)
+    out.node("SF3DNode", "Transform", 1, 2)
+    out.put(0, 1)
+    out.field("Transform", "translation")
+    for value in (1.5, 2.5, 3.5):
+        out.float(value)
+    out.put(0b111, 3)
+    out.put(0b00, 2)
+    scene = out.au()
+    out.put(0b1001, 4)  # Replace, a field
+    out.put(0, 2)       # node ID 1
+    out.in_field("Transform", "translation")
+    for value in (4.5, 5.5, 6.5):
+        out.float(value)
+    out.put(0, 1)
+    data, starts = fuzz_framed(bifs_config_bytes(node_id_bits=2), [failed, scene, out.au()])
+    write("bifs-quantizer-of-a-failed-list.fuzz", data,
+          f"AU 1 Invalid at bit {starts[0] + refused}; AU 2 and 3 decode unquantised")
+
+    # gpac/gpac#2058, a GlobalQuantizer whose node is gone: AU 1, Group { children [ DEF T
+    # Transform {} ] }; AU 2, GlobalQuantizer DEF Q QP { 2 bits }, NodeDelete Q, FieldReplace of
+    # T.translation with q = 0 3 1; AU 3, FieldReplace with q = 3 0 2.
+    out.scene_replace()
+    out.put(0, 1)
+    out.node("SFTopNode", "Group")
+    out.put(0, 1)
+    out.field("Group", "children")
+    out.mf_list()
+    out.put(0, 1)
+    out.node("SF3DNode", "Transform", 1, 2)
+    out.put(0b01, 2)
+    out.put(0b11, 2)
+    out.put(0b00, 2)
+    scene = out.au()
+    out.put(0b0001, 4)
+    out.put(5, 8)  # GlobalQuantizer
+    out.position_qp("SFWorldNode", 2, 2, 2)
+    out.put(1, 1)
+    out.put(0b0100, 4)  # Delete a node
+    out.put(1, 2)       # node ID 2
+    out.put(1, 1)
+    for q, more in (((0, 3, 1), 0), ((3, 0, 2), 0)):
+        out.put(0b1001, 4)
+        out.put(0, 2)
+        out.in_field("Transform", "translation")
+        for component in q:
+            out.put(component, 2)
+        out.put(more, 1)
+        if q == (0, 3, 1):
+            installed = out.au()
+    data, starts = fuzz_framed(bifs_config_bytes(node_id_bits=2), [scene, installed, out.au()])
+    write("bifs-global-quantizer-outlives-its-node.fuzz", data, "decodes; T.translation -1 1 -1/3, then 1 -1 1/3")
+
+
+# ---------------------------------------------------------------------------------------------
 # .fap text files (fap-semantics.md §11), each broken in one token. The note gives the line and
 # column (1-based) of the token the reader must name.
 
@@ -535,7 +914,8 @@ def fap_files():
 
 def main():
     os.makedirs(OUT, exist_ok=True)
-    # Files the fuzzers found (*.fuzz) are kept; everything else is rewritten.
+    # Files the fuzzers found (*.fuzz) are kept; everything else, and the .fuzz files of
+    # bifs_files(), is rewritten.
     for name in os.listdir(OUT):
         if not name.endswith(".fuzz"):
             os.remove(os.path.join(OUT, name))
@@ -543,6 +923,7 @@ def main():
     od_track_files()
     od_files()
     dsi_and_sl_files()
+    bifs_files()
     fap_files()
     print("\n".join(REPORT))
     return 0
