@@ -176,7 +176,14 @@ class FrameDecoder {
     return route != nullptr ? std::string_view(route->name) : std::string_view();
   }
 
+  // The commands of an SFCommandBuffer `nesting` buffers deep (0: an access unit).
+  void set_buffer_nesting(std::uint32_t nesting) { buffer_nesting_ = nesting; }
+
   Result<void> frame() {
+    if (buffer_nesting_ > context_.limits().max_command_buffer_nesting) {
+      return error(Errc::LimitExceeded,
+                   fmt::format("SFCommandBuffers nested deeper than {}", context_.limits().max_command_buffer_nesting));
+    }
     auto decoded = commands();
     flush_trace();
     return decoded;
@@ -237,6 +244,7 @@ class FrameDecoder {
       };
       FrameDecoder inner(config_, graph_, context_, nested, nullptr, proto_fields_, bytes, 0, options_);
       inner.dry_run(defs, routes, use_names_);
+      inner.set_buffer_nesting(buffer_nesting_ + 1);
       (void)inner.frame();
       for (std::size_t byte = 0; byte < bytes.size(); ++byte) {
         expanded.push_back({held.bit_position + 8 * byte, 8, bytes[byte], "buffer byte", {}, 0, std::nullopt});
@@ -299,6 +307,11 @@ class FrameDecoder {
     }
     return error(result.error().code, result.error().message);
   }
+  // A node the graph would not create (a limit), located here.
+  Result<NodePtr> located(Result<NodePtr> created) const {
+    if (created) return created;
+    return error(created.error().code, created.error().message);
+  }
   Error truncated(std::string_view what) const { return error(Errc::Truncated, fmt::format("the access unit ends inside {}", what)); }
 
   std::uint32_t read_node_id(std::string_view element) { return std::uint32_t(read(config_.node_id_bits, element)) + 1; }
@@ -360,18 +373,22 @@ class FrameDecoder {
   }
 
   Result<void> route_list(std::vector<Route>& routes) {
+    const auto add = [&]() -> Result<void> {
+      if (routes.size() >= context_.limits().max_route_count) {
+        return error(Errc::LimitExceeded, fmt::format("more than {} ROUTEs", context_.limits().max_route_count));
+      }
+      M4F_TRY_ASSIGN(auto route, read_route());
+      add_unless_redundant(routes, std::move(route));
+      return {};
+    };
     if (read(1, "isList") != 0) {
       do {
-        M4F_TRY_ASSIGN(auto route, read_route());
-        add_unless_redundant(routes, std::move(route));
+        M4F_TRY(add());
       } while (read(1, "moreRoute") != 0 && !in_.failed());
     } else {
       const auto bits = unsigned(read(5, "nbBits"));
       const auto count = read(bits, "nbRoutes");
-      for (std::uint64_t i = 0; i < count && !in_.failed(); ++i) {
-        M4F_TRY_ASSIGN(auto route, read_route());
-        add_unless_redundant(routes, std::move(route));
-      }
+      for (std::uint64_t i = 0; i < count && !in_.failed(); ++i) M4F_TRY(add());
     }
     if (in_.failed()) return truncated("the ROUTE list");
     return {};
@@ -499,6 +516,8 @@ class FrameDecoder {
           const auto bits = unsigned(read(5, "nbBits"));
           const auto count = read(bits, "count");
           if (count > in_.bits_left()) return error(Errc::Invalid, "PROTO ID count exceeds the bits left");
+          // With 0-bit IDs the bits left do not bound the list: the same limit as a listed one.
+          if (count > kMaxProtosPerList) return error(Errc::LimitExceeded, "too many PROTO IDs");
           for (std::uint64_t i = 0; i < count; ++i) ids.push_back(std::uint32_t(read(config_.proto_id_bits, "protoID")));
         }
         if (in_.failed()) return truncated("ProtoDelete");
@@ -898,15 +917,13 @@ class FrameDecoder {
     NodePtr created;
     if (type.proto) {
       ScopedPath path(context_, type.proto->name);
-      auto instance = graph_.create_instance(type.proto);
-      if (!instance) return error(instance.error().code, instance.error().message);
-      created = std::move(*instance);
+      M4F_TRY_ASSIGN(created, located(graph_.create_instance(type.proto)));
       M4F_TRY(node_body(created, false, false));
       return created;
     }
     const NodeSpec& spec = bifs::node(type.tag);
     ScopedPath path(context_, std::string(spec.name));
-    M4F_TRY_ASSIGN(created, graph_.create_node(type.tag));
+    M4F_TRY_ASSIGN(created, located(graph_.create_node(type.tag)));
     if (read(1, "DEF") != 0) {
       const std::uint32_t id = read_node_id("NodeID");
       std::string name;
@@ -1294,6 +1311,7 @@ class FrameDecoder {
   const QuantizationParameters* float_qp_ = nullptr;  // the QP of the value being read
   std::uint32_t depth_ = 0;
   std::uint32_t fdp_depth_ = 0;
+  std::uint32_t buffer_nesting_ = 0;
   std::vector<ForwardUse> forward_uses_;
   std::vector<HeldTrace> held_trace_;
 };
@@ -1305,7 +1323,13 @@ Result<void> Decoder::describe_command_buffer(std::span<const std::uint8_t> buff
   ScopedPath path(context_, "SFCommandBuffer");
   FrameDecoder frame(config_, graph_, context_, trace_, &sink, proto_fields_, buffer, 0, quant_options_);
   frame.dry_run(defs, routes, use_names);
-  return frame.frame();
+  // The sink may describe the buffers these commands hold from inside this call, as
+  // `m4face scene --commands` does: the calls in progress are the nesting.
+  ++describing_;
+  frame.set_buffer_nesting(describing_);
+  auto described = frame.frame();
+  --describing_;
+  return described;
 }
 
 Result<void> Decoder::decode_access_unit(std::span<const std::uint8_t> access_unit, std::uint32_t au_number,

@@ -5,3 +5,7 @@ m4face_warnings(systems_bench)
 add_executable(fba_bench fba_bench.cpp)
 target_link_libraries(fba_bench PRIVATE m4face::m4face benchmark::benchmark)
 m4face_warnings(fba_bench)
+
+add_executable(bifs_bench bifs_bench.cpp)
+target_link_libraries(bifs_bench PRIVATE m4face::m4face benchmark::benchmark)
+m4face_warnings(bifs_bench)
