@@ -118,7 +118,7 @@ TEST(GpacIssue3324, NestingAtTheLimitDecodes) {
 }
 
 // The same recursion through SFCommandBuffers: a Conditional whose buffer holds a SceneReplace
-// with a Conditional whose buffer holds ..., 7 bytes a level. Applying the AU never decodes the
+// with a Conditional whose buffer holds ..., 8 bytes a level. Applying the AU never decodes the
 // buffers; tracing it and describing it (m4face scene --trace, --commands) do, level by level.
 // Found while writing these tests: 5000 levels (35 KB) overflowed the stack of --commands, and
 // the trace took time cubic in the levels (1.7 KB: 6 s).
@@ -137,7 +137,9 @@ std::vector<std::uint8_t> nested_command_buffers(std::uint32_t levels) {
       write_node_header(out, "SF3DNode", "Conditional");
       out.write(0, 1);
       write_list_field(out, "Conditional", "buffer");
-      const auto bits = unsigned(std::bit_width(frame.size()));
+      // A BufferSize wider than it needs puts the bytes on a byte boundary: copied whole.
+      auto bits = unsigned(std::bit_width(frame.size()));
+      bits += unsigned(8 - (out.bit_count() + 5 + bits) % 8) % 8;
       out.write(bits, 5);
       out.write(frame.size(), bits);
       out.write_bytes(frame);
@@ -161,7 +163,7 @@ TEST(GpacIssue3324, TracedCommandBufferNestingIsLimitExceeded) {
     deepest = std::max(deepest, element.depth);
     ++elements;
   });
-  const auto au = nested_command_buffers(2000);
+  const auto au = nested_command_buffers(1000);
   auto decoded = decoder.decode_access_unit(au, 1);
   ASSERT_TRUE(decoded) << decoded.error().describe();
   EXPECT_EQ(deepest, systems::Limits{}.max_command_buffer_nesting);  // the buffers below are traced as bytes only
