@@ -4,14 +4,8 @@
 // in conformance/known-failures.txt, and a listed scene that passes must be taken off the list.
 #include <gtest/gtest.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iostream>
-#include <map>
-#include <set>
 #include <sstream>
 
 #include "tests/support/corpus.hpp"
@@ -78,32 +72,10 @@ std::string compare(const std::string& ours, const std::string& gpac) {
 
 TEST(CorpusDump, EverySceneMatchesGpac) {
   M4F_REQUIRE_CORPUS(root);
-  const auto known = read_scene_list(fs::path(M4FACE_SOURCE_ROOT) / "conformance/known-failures.txt");
-  unsigned passed = 0, failed = 0;
-  std::vector<std::string> unexpected, stale;
-  for (const char* group : {"face", "testsuite"}) {
-    std::set<fs::path> scenes;
-    for (const auto& entry : fs::directory_iterator(root / "bifs" / group))
-      if (fs::exists(entry.path() / "scene.mp4")) scenes.insert(entry.path());
-    for (const auto& scene : scenes) {
-      const std::string name = std::string(group) + "/" + scene.filename().string();
-      std::ifstream gpac_file(scene / "dump.bt");
-      std::stringstream gpac;
-      gpac << gpac_file.rdbuf();
-      const std::string difference = compare(run_dump(scene / "scene.mp4"), gpac.str());
-      const bool listed = known.count(name) != 0;
-      if (difference.empty()) {
-        ++passed;
-        if (listed) stale.push_back(name);
-      } else {
-        ++failed;
-        if (!listed) unexpected.push_back(name + ": " + difference);
-      }
-    }
-  }
-  std::cout << "corpus scene dump: " << passed << " passed, " << failed << " failed\n";
-  for (const auto& line : unexpected) ADD_FAILURE() << "not in conformance/known-failures.txt: " << line;
-  for (const auto& line : stale) ADD_FAILURE() << "passes but is listed in conformance/known-failures.txt: " << line;
+  check_corpus_scenes(root, "dump.bt", fs::path(M4FACE_SOURCE_ROOT) / "conformance/known-failures.txt",
+                      "corpus scene dump", [](const fs::path& scene) {
+                        return compare(run_dump(scene / "scene.mp4"), file_text(scene / "dump.bt"));
+                      });
 }
 
 }  // namespace

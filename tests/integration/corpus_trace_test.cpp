@@ -6,10 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iostream>
 #include <regex>
-#include <set>
 #include <sstream>
 
 #include "tests/support/corpus.hpp"
@@ -97,34 +94,12 @@ TEST(CorpusTrace, ParsesBothLayouts) {
 
 TEST(CorpusTrace, EverySceneMatchesGpac) {
   M4F_REQUIRE_CORPUS(root);
-  const auto known = read_scene_list(fs::path(M4FACE_SOURCE_ROOT) / "conformance/known-trace-failures.txt");
-  unsigned passed = 0, failed = 0;
-  std::vector<std::string> unexpected, stale;
-  for (const char* group : {"face", "testsuite"}) {
-    std::set<fs::path> scenes;
-    for (const auto& entry : fs::directory_iterator(root / "bifs" / group))
-      if (fs::exists(entry.path() / "bits.txt")) scenes.insert(entry.path());
-    for (const auto& scene : scenes) {
-      const std::string name = std::string(group) + "/" + scene.filename().string();
-      std::ifstream gpac_file(scene / "bits.txt");
-      std::stringstream gpac;
-      gpac << gpac_file.rdbuf();
-      const std::string ours =
-          command_output(std::string(M4FACE_BINARY) + " scene --trace '" + (scene / "scene.mp4").string() + "' 2>/dev/null");
-      const std::string difference = compare(parse_trace(ours), parse_trace(gpac.str()));
-      const bool listed = known.count(name) != 0;
-      if (difference.empty()) {
-        ++passed;
-        if (listed) stale.push_back(name);
-      } else {
-        ++failed;
-        if (!listed) unexpected.push_back(name + ": " + difference);
-      }
-    }
-  }
-  std::cout << "corpus scene trace: " << passed << " passed, " << failed << " failed\n";
-  for (const auto& line : unexpected) ADD_FAILURE() << "not in conformance/known-trace-failures.txt: " << line;
-  for (const auto& line : stale) ADD_FAILURE() << "passes but is listed in conformance/known-trace-failures.txt: " << line;
+  check_corpus_scenes(root, "bits.txt", fs::path(M4FACE_SOURCE_ROOT) / "conformance/known-trace-failures.txt",
+                      "corpus scene trace", [](const fs::path& scene) {
+                        const std::string ours = command_output(std::string(M4FACE_BINARY) + " scene --trace '" +
+                                                                (scene / "scene.mp4").string() + "' 2>/dev/null");
+                        return compare(parse_trace(ours), parse_trace(file_text(scene / "bits.txt")));
+                      });
 }
 
 }  // namespace

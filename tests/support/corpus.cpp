@@ -1,9 +1,14 @@
 #include "tests/support/corpus.hpp"
 
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
 
 namespace m4f::test {
 
@@ -22,6 +27,42 @@ std::string command_output(const std::string& command) {
   while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) out.append(buffer.data(), got);
   ::pclose(pipe);
   return out;
+}
+
+std::string file_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void check_corpus_scenes(const std::filesystem::path& root, const std::string& gpac_file,
+                         const std::filesystem::path& known_failures, const std::string& label,
+                         const std::function<std::string(const std::filesystem::path&)>& difference) {
+  const auto known = read_scene_list(known_failures);
+  const std::string list = known_failures.filename().string();
+  unsigned passed = 0, failed = 0;
+  std::vector<std::string> unexpected, stale;
+  for (const char* group : {"face", "testsuite"}) {
+    std::set<std::filesystem::path> scenes;
+    for (const auto& entry : std::filesystem::directory_iterator(root / "bifs" / group))
+      if (std::filesystem::exists(entry.path() / gpac_file)) scenes.insert(entry.path());
+    for (const auto& scene : scenes) {
+      const std::string name = std::string(group) + "/" + scene.filename().string();
+      const std::string found = difference(scene);
+      const bool listed = known.count(name) != 0;
+      if (found.empty()) {
+        ++passed;
+        if (listed) stale.push_back(name);
+      } else {
+        ++failed;
+        if (!listed) unexpected.push_back(name + ": " + found);
+      }
+    }
+  }
+  std::cout << label << ": " << passed << " passed, " << failed << " failed\n";
+  for (const auto& line : unexpected) ADD_FAILURE() << "not in conformance/" << list << ": " << line;
+  for (const auto& line : stale) ADD_FAILURE() << "passes but is listed in conformance/" << list << ": " << line;
 }
 
 std::map<std::string, std::string> read_scene_list(const std::filesystem::path& file) {
