@@ -613,10 +613,7 @@ class FrameDecoder {
     const auto* items = std::get_if<std::vector<NodePtr>>(&command.target->value(command.field));
     std::size_t index = 0;
     if (command.index_node) {
-      const FieldValue& value = command.index_node->value(command.index_field);
-      if (const auto* i = std::get_if<std::int32_t>(&value)) index = *i > 0 ? std::size_t(*i) : 0;
-      else if (const auto* b = std::get_if<bool>(&value)) index = *b ? 1 : 0;
-      else if (const auto* f = std::get_if<float>(&value)) index = *f > 0 ? std::size_t(*f) : 0;
+      index = xreplace_index(command.index_node->value(command.index_field));
     } else if (command.position && command.position->kind == MfPosition::Kind::Index) {
       index = command.position->index;
     } else if (command.position && command.position->kind == MfPosition::Kind::End && items != nullptr && !items->empty()) {

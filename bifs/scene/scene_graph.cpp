@@ -334,9 +334,7 @@ Result<void> SceneGraph::replace_value(Node& node, std::size_t field, MfPosition
   });
 }
 
-namespace {
-
-std::uint32_t index_value(const FieldValue& value) {
+std::uint32_t xreplace_index(const FieldValue& value) {
   if (const auto* flag = std::get_if<bool>(&value)) return *flag ? 1 : 0;
   double number = 0;
   if (const auto* i = std::get_if<std::int32_t>(&value)) number = *i;
@@ -344,8 +342,6 @@ std::uint32_t index_value(const FieldValue& value) {
   else if (const auto* t = std::get_if<double>(&value)) number = *t;
   return number >= 0 && number < double(std::numeric_limits<std::uint32_t>::max()) ? std::uint32_t(std::floor(number)) : 0;
 }
-
-}  // namespace
 
 Result<void> SceneGraph::xreplace(const XReplace& command) {
   if (!command.target) detail::precondition_failed("xreplace needs a target node");
@@ -361,7 +357,7 @@ Result<void> SceneGraph::xreplace(const XReplace& command) {
   if (command.index_node) {
     if (command.index_field >= command.index_node->field_count())
       return make_error(Errc::Invalid, "XReplace: the index field does not exist");
-    position = MfPosition::at(index_value(command.index_node->value(command.index_field)));
+    position = MfPosition::at(xreplace_index(command.index_node->value(command.index_field)));
   }
   if (command.target->field_count() > command.field) {
     const FieldValue& current = command.target->value(command.field);

@@ -51,6 +51,10 @@ struct XReplace {
   bool indexed() const { return position.has_value() || index_node != nullptr; }
 };
 
+// The item a dynamic XReplace index names: an SFBool is 0 or 1, a number is floored, a
+// negative one (or any other type) is 0 (GPAC gf_sg_command_apply).
+std::uint32_t xreplace_index(const FieldValue& value);
+
 // Everything a SceneReplace installs at once (bifs.md §3). The decoder fills `defs` as it
 // decodes, so USE inside the new scene never sees the old scene's IDs.
 struct SceneContent {

@@ -29,6 +29,9 @@ namespace fs = std::filesystem;
 namespace sys = m4f::systems;
 namespace bifs = m4f::bifs;
 using m4f::test::write_list_field;
+using m4f::test::write_scene_replace_header;
+using m4f::test::write_shape_face_set_coord;
+using m4f::test::write_top_group_children;
 using m4f::test::write_node_header;
 
 constexpr std::size_t kLargestScenes = 5;
@@ -175,23 +178,15 @@ std::vector<std::uint8_t> mesh_scene(bool quantized) {
   const auto put = [&](const bifs::FieldSpec& field, const bifs::FieldValue& value) {
     if (!bifs::encode_quantized(out, field, value, qp, state)) std::abort();
   };
-  out.write(3, 2);      // SceneReplace
-  out.write(0, 6 + 1 + 1);  // reserved, no USENAMES, no PROTOs
-  write_node_header(out, "SFTopNode", "Group");
-  out.write(0, 1);
-  write_list_field(out, "Group", "children");
-  out.write(0b01, 2);  // not reserved, list
+  write_scene_replace_header(out);
+  out.write(0, 1);  // no PROTOs
+  write_top_group_children(out);
   if (quantized) {
     out.write(0, 1);
     m4f::test::write_position_qp(out, "SF3DNode", 1.0f, kPositionBits);
   }
   out.write(0, 1);
-  write_node_header(out, "SF3DNode", "Shape");
-  out.write(0, 1);
-  write_list_field(out, "Shape", "geometry");
-  write_node_header(out, "SFGeometryNode", "IndexedFaceSet");
-  out.write(0, 1);
-  write_list_field(out, "IndexedFaceSet", "coord");
+  write_shape_face_set_coord(out);
   write_node_header(out, "SFCoordinateNode", "Coordinate");
   out.write(0, 1);
   write_list_field(out, "Coordinate", "point");
@@ -294,12 +289,9 @@ void write_mesh_file(const std::string& path) {
 std::vector<std::vector<std::uint8_t>> field_replace_stream(std::uint32_t count) {
   std::vector<std::vector<std::uint8_t>> units;
   sys::BitWriter out;
-  out.write(3, 2);
-  out.write(0, 6 + 1 + 1);
-  write_node_header(out, "SFTopNode", "Group");
-  out.write(0, 1);
-  write_list_field(out, "Group", "children");
-  out.write(0b01, 2);
+  write_scene_replace_header(out);
+  out.write(0, 1);  // no PROTOs
+  write_top_group_children(out);
   out.write(0, 1);
   write_node_header(out, "SF3DNode", "Transform", 1, 1);
   out.write(0b1, 1);     // mask mode: no field

@@ -574,6 +574,13 @@ class Bits:
         self.put(width, 5)
         self.put(count, width)
 
+    def top_group_children(self):
+        """Group { children [ as the SFTopNode in list mode: the first item's "not the end" comes next."""
+        self.node("SFTopNode", "Group")
+        self.put(0, 1)
+        self.field("Group", "children")
+        self.mf_list()
+
     def scene_replace(self):
         self.put(3, 2)
         self.put(0, 7)  # reserved, no USENAMES; the PROTO list follows
@@ -646,10 +653,7 @@ def bifs_files():
     for level in range(280):
         out.scene_replace()
         out.put(0, 1)
-        out.node("SFTopNode", "Group")
-        out.put(0, 1)
-        out.field("Group", "children")
-        out.mf_list()
+        out.top_group_children()
         if level:
             out.put(0, 1)
             out.node("SF3DNode", "Conditional")
@@ -744,10 +748,7 @@ def bifs_files():
             out.put(0b11, 2)
         out.put(0b0000, 4)
     out.put(0, 1)
-    out.node("SFTopNode", "Group")
-    out.put(0, 1)
-    out.field("Group", "children")
-    out.mf_list()
+    out.top_group_children()
     out.put(0, 1)
     out.instance("SF3DNode", 2, 2)
     out.put(0b01, 2)
@@ -761,10 +762,7 @@ def bifs_files():
     # the 100,001st is refused. The list cannot be shorter than 12 KiB.
     out.scene_replace()
     out.put(0, 1)
-    out.node("SFTopNode", "Group")
-    out.put(0, 1)
-    out.field("Group", "children")
-    out.mf_list()
+    out.top_group_children()
     out.put(0, 1)
     out.node("SF3DNode", "Shape")
     out.put(0, 1)
@@ -789,10 +787,7 @@ def bifs_files():
     # 4.5 5.5 6.5. Neither may be read under the dropped QP, nor the inner one.
     out.scene_replace()
     out.put(0, 1)
-    out.node("SFTopNode", "Group")
-    out.put(0, 1)
-    out.field("Group", "children")
-    out.mf_list()
+    out.top_group_children()
     out.put(0, 1)
     out.position_qp("SF3DNode", 3)
     out.put(0, 1)
@@ -804,10 +799,7 @@ def bifs_files():
     failed = out.au()
     out.scene_replace()
     out.put(0, 1)
-    out.node("SFTopNode", "Group")
-    out.put(0, 1)
-    out.field("Group", "children")
-    out.mf_list()
+    out.top_group_children()
     out.put(0, 1)
     out.node("SF3DNode", "Group")
     out.put(0, 1)
@@ -840,10 +832,7 @@ def bifs_files():
     # T.translation with q = 0 3 1; AU 3, FieldReplace with q = 3 0 2.
     out.scene_replace()
     out.put(0, 1)
-    out.node("SFTopNode", "Group")
-    out.put(0, 1)
-    out.field("Group", "children")
-    out.mf_list()
+    out.top_group_children()
     out.put(0, 1)
     out.node("SF3DNode", "Transform", 1, 2)
     out.put(0b01, 2)

@@ -66,6 +66,33 @@ inline void write_list_field(systems::BitWriter& out, std::string_view node, std
   out.write(field_spec(node, field).def_id, node_spec(node).def_bits);
 }
 
+// A SceneReplace's opening: its code, the reserved bits, no USENAMES; the PROTO list follows.
+inline void write_scene_replace_header(systems::BitWriter& out) {
+  out.write(3, 2);
+  out.write(0, 6);
+  out.write(0, 1);
+}
+
+// `Group { children [` as the SFTopNode, in list mode, its children an MF list: the first
+// item's "not the end" bit comes next.
+inline void write_top_group_children(systems::BitWriter& out) {
+  write_node_header(out, "SFTopNode", "Group");
+  out.write(0, 1);  // list mode
+  write_list_field(out, "Group", "children");
+  out.write(0b01, 2);  // not reserved, a list
+}
+
+// `Shape { geometry IndexedFaceSet { coord`, Shape and IndexedFaceSet in list mode: the
+// Coordinate's node header comes next.
+inline void write_shape_face_set_coord(systems::BitWriter& out) {
+  write_node_header(out, "SF3DNode", "Shape");
+  out.write(0, 1);
+  write_list_field(out, "Shape", "geometry");
+  write_node_header(out, "SFGeometryNode", "IndexedFaceSet");
+  out.write(0, 1);
+  write_list_field(out, "IndexedFaceSet", "coord");
+}
+
 // A field's IN id, as FieldReplace and the indexed commands code it.
 inline void write_in_field(systems::BitWriter& out, std::string_view node, std::string_view field) {
   out.write(field_spec(node, field).in_id, node_spec(node).in_bits);

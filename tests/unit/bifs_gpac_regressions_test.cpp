@@ -27,16 +27,13 @@ namespace {
 using systems::BitWriter;
 using systems::Errc;
 using test::write_float;
+using test::write_scene_replace_header;
+using test::write_shape_face_set_coord;
+using test::write_top_group_children;
 using test::write_list_field;
 using test::write_node_header;
 
 constexpr unsigned kSceneReplaceHeader = 2 + 6 + 1;  // code, reserved, USENAMES: then the PROTO list
-
-void write_scene_replace_header(BitWriter& out) {
-  out.write(3, 2);
-  out.write(0, 6);
-  out.write(0, 1);
-}
 
 std::size_t count_of(const std::string& text, const std::string& part) {
   std::size_t count = 0;
@@ -457,10 +454,7 @@ ProtoChain proto_chain(std::uint32_t protos, std::uint32_t depth) {
   }
   chain.starts.push_back(out.bit_count());
   out.write(0, 1);
-  write_node_header(out, "SFTopNode", "Group");
-  out.write(0, 1);
-  write_list_field(out, "Group", "children");
-  out.write(0b01, 2);
+  write_top_group_children(out);
   out.write(0, 1);
   test::write_proto_instance_header(out, "SF3DNode", protos - 1, kChainIdBits);
   out.write(0b01, 2);
@@ -519,17 +513,9 @@ std::vector<std::uint8_t> routes_scene(std::uint32_t count) {
   BitWriter out;  // Group { children [ Shape { geometry IndexedFaceSet { coord DEF C Coordinate {} } } ] }
   write_scene_replace_header(out);
   out.write(0, 1);
-  write_node_header(out, "SFTopNode", "Group");
+  write_top_group_children(out);
   out.write(0, 1);
-  write_list_field(out, "Group", "children");
-  out.write(0b01, 2);
-  out.write(0, 1);
-  write_node_header(out, "SF3DNode", "Shape");
-  out.write(0, 1);
-  write_list_field(out, "Shape", "geometry");
-  write_node_header(out, "SFGeometryNode", "IndexedFaceSet");
-  out.write(0, 1);
-  write_list_field(out, "IndexedFaceSet", "coord");
+  write_shape_face_set_coord(out);
   write_node_header(out, "SFCoordinateNode", "Coordinate", 1, 0);
   out.write(0b01, 2);
   out.write(0b1111, 4);  // end of IndexedFaceSet, Shape, children, Group
@@ -572,10 +558,7 @@ std::vector<std::uint8_t> transform_scene() {
   BitWriter out;
   write_scene_replace_header(out);
   out.write(0, 1);
-  write_node_header(out, "SFTopNode", "Group");
-  out.write(0, 1);
-  write_list_field(out, "Group", "children");
-  out.write(0b01, 2);
+  write_top_group_children(out);
   out.write(0, 1);
   write_node_header(out, "SF3DNode", "Transform", kTransformId, kNodeIdBits);
   out.write(0b01, 2);  // list mode, no field
@@ -700,10 +683,7 @@ TEST(GpacIssue2058, QuantizerOfAFailedListIsNotUsedLater) {
   BitWriter out;  // Group { children [ QP { 2 bits } Transform { <DEF field 7, which it has not> } ] }
   write_scene_replace_header(out);
   out.write(0, 1);
-  write_node_header(out, "SFTopNode", "Group");
-  out.write(0, 1);
-  write_list_field(out, "Group", "children");
-  out.write(0b01, 2);
+  write_top_group_children(out);
   out.write(0, 1);
   test::write_position_qp(out, "SF3DNode", 1.0f, kQpBits);
   out.write(0, 1);
@@ -720,10 +700,7 @@ TEST(GpacIssue2058, QuantizerOfAFailedListIsNotUsedLater) {
   // Group { children [ Group { children [ QP { 2 bits } ] } DEF T Transform { translation 1.5 2.5 3.5 } ] }
   write_scene_replace_header(out);
   out.write(0, 1);
-  write_node_header(out, "SFTopNode", "Group");
-  out.write(0, 1);
-  write_list_field(out, "Group", "children");
-  out.write(0b01, 2);
+  write_top_group_children(out);
   out.write(0, 1);
   write_node_header(out, "SF3DNode", "Group");
   out.write(0, 1);
