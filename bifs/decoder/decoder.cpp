@@ -1,5 +1,6 @@
 #include "bifs/decoder/decoder.hpp"
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
@@ -176,8 +177,13 @@ class FrameDecoder {
     return route != nullptr ? std::string_view(route->name) : std::string_view();
   }
 
-  // The commands of an SFCommandBuffer `nesting` buffers deep (0: an access unit).
+  // The commands of an SFCommandBuffer `nesting` buffers deep (0: an access unit). They decode
+  // within the node depth their buffer's node leaves, so that nested buffers, each decoded by a
+  // call inside the one before, stay within one max_node_depth of stack.
   void set_buffer_nesting(std::uint32_t nesting) { buffer_nesting_ = nesting; }
+  void start_at_depth(std::uint32_t depth) { depth_ = depth; }
+  // Keeps in *deepest the greatest node depth of an SFCommandBuffer read.
+  void report_buffer_depths(std::uint32_t* deepest) { buffer_depths_ = deepest; }
 
   Result<void> frame() {
     if (buffer_nesting_ > context_.limits().max_command_buffer_nesting) {
@@ -211,6 +217,7 @@ class FrameDecoder {
     std::string element, detail;
     unsigned depth = 0;
     std::optional<std::vector<std::uint8_t>> command_buffer;
+    std::uint32_t node_depth = 0;  // of the buffer's node
   };
 
   void trace(const TraceElement& element) {
@@ -221,7 +228,7 @@ class FrameDecoder {
   }
 
   void hold_command_buffer(std::uint64_t bit_position, const std::vector<std::uint8_t>& bytes) {
-    if (trace_) held_trace_.push_back({bit_position, 0, 0, {}, {}, 0, bytes});
+    if (trace_) held_trace_.push_back({bit_position, 0, 0, {}, {}, 0, bytes, depth_});
   }
 
   // Replaces the buffers held from `first` on by their traces: their commands one level deeper,
@@ -245,6 +252,7 @@ class FrameDecoder {
       FrameDecoder inner(config_, graph_, context_, nested, nullptr, proto_fields_, bytes, 0, options_);
       inner.dry_run(defs, routes, use_names_);
       inner.set_buffer_nesting(buffer_nesting_ + 1);
+      inner.start_at_depth(held.node_depth);
       (void)inner.frame();
       for (std::size_t byte = 0; byte < bytes.size(); ++byte) {
         expanded.push_back({held.bit_position + 8 * byte, 8, bytes[byte], "buffer byte", {}, 0, std::nullopt});
@@ -1203,6 +1211,7 @@ class FrameDecoder {
         const std::uint64_t position = in_.position();
         in_.read_bytes(buffer.bytes);
         hold_command_buffer(position, buffer.bytes);
+        if (buffer_depths_ != nullptr) *buffer_depths_ = std::max(*buffer_depths_, depth_);
         return FieldValue(std::move(buffer));
       }
       case FieldType::SFNode: {
@@ -1312,6 +1321,7 @@ class FrameDecoder {
   std::uint32_t depth_ = 0;
   std::uint32_t fdp_depth_ = 0;
   std::uint32_t buffer_nesting_ = 0;
+  std::uint32_t* buffer_depths_ = nullptr;
   std::vector<ForwardUse> forward_uses_;
   std::vector<HeldTrace> held_trace_;
 };
@@ -1324,10 +1334,15 @@ Result<void> Decoder::describe_command_buffer(std::span<const std::uint8_t> buff
   FrameDecoder frame(config_, graph_, context_, trace_, &sink, proto_fields_, buffer, 0, quant_options_);
   frame.dry_run(defs, routes, use_names);
   // The sink may describe the buffers these commands hold from inside this call, as
-  // `m4face scene --commands` does: the calls in progress are the nesting.
+  // `m4face scene --commands` does: the calls in progress are the nesting, and the deepest buffer
+  // read so far by the enclosing call stands for the depth of the one described.
   ++describing_;
+  const std::uint32_t enclosing_depth = describe_depth_;
   frame.set_buffer_nesting(describing_);
+  frame.start_at_depth(enclosing_depth);
+  frame.report_buffer_depths(&describe_depth_);
   auto described = frame.frame();
+  describe_depth_ = enclosing_depth;
   --describing_;
   return described;
 }

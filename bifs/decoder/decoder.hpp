@@ -88,7 +88,9 @@ class Decoder {
   // Tells `sink` the commands of an SFCommandBuffer (Conditional.buffer) without applying them,
   // resolving node IDs in `defs` and route IDs in `routes`, with names coded if `use_names` (all
   // those of the scene the buffer belongs to). The sink may call it again for the buffers those
-  // commands hold, up to Limits::max_command_buffer_nesting deep (LimitExceeded past it).
+  // commands hold, up to Limits::max_command_buffer_nesting deep (LimitExceeded past it); their
+  // nodes count on from the depth of the deepest buffer of the enclosing call against
+  // Limits::max_node_depth.
   systems::Result<void> describe_command_buffer(std::span<const std::uint8_t> buffer, DefTable& defs,
                                                 const std::vector<Route>& routes, bool use_names, CommandSink& sink);
 
@@ -104,6 +106,7 @@ class Decoder {
   ProtoFieldCache proto_fields_;
   NodePtr global_quantizer_;  // GlobalQuantizer: a scene-wide QP that outlives its AU
   std::uint32_t describing_ = 0;  // describe_command_buffer calls in progress
+  std::uint32_t describe_depth_ = 0;  // the deepest SFCommandBuffer node they have read
 };
 
 }  // namespace m4f::bifs

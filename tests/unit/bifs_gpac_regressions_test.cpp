@@ -121,14 +121,22 @@ TEST(GpacIssue3324, NestingAtTheLimitDecodes) {
 // with a Conditional whose buffer holds ..., 8 bytes a level. Applying the AU never decodes the
 // buffers; tracing it and describing it (m4face scene --trace, --commands) do, level by level.
 // Found while writing these tests: 5000 levels (35 KB) overflowed the stack of --commands, and
-// the trace took time cubic in the levels (1.7 KB: 6 s).
-std::vector<std::uint8_t> nested_command_buffers(std::uint32_t levels) {
+// the trace took time cubic in the levels (1.7 KB: 6 s). With `groups`, each Conditional sits
+// below that many more Groups.
+std::vector<std::uint8_t> nested_command_buffers(std::uint32_t levels, std::uint32_t groups = 0) {
   std::vector<std::uint8_t> frame;
   for (std::uint32_t level = 0; level <= levels; ++level) {
-    BitWriter out;  // SceneReplace of Group { children [ Conditional { buffer <frame> } ] }
+    BitWriter out;  // SceneReplace of Group { children [ Group { ... Conditional { buffer <frame> } ... } ] }
     write_scene_replace_header(out);
     out.write(0, 1);
     write_node_header(out, "SFTopNode", "Group");
+    for (std::uint32_t group = 0; group < groups; ++group) {
+      out.write(0, 1);
+      write_list_field(out, "Group", "children");
+      out.write(0b01, 2);
+      out.write(0, 1);
+      write_node_header(out, "SF3DNode", "Group");
+    }
     out.write(0, 1);
     write_list_field(out, "Group", "children");
     out.write(0b01, 2);
@@ -145,7 +153,7 @@ std::vector<std::uint8_t> nested_command_buffers(std::uint32_t levels) {
       out.write_bytes(frame);
       out.write(1, 1);
     }
-    out.write(0b11, 2);
+    for (std::uint32_t group = 0; group <= groups; ++group) out.write(0b11, 2);
     out.write(0, 2);
     out.align();
     frame = out.take();
@@ -229,6 +237,27 @@ TEST(GpacIssue3324, DescribedCommandBufferNestingIsLimitExceeded) {
   EXPECT_EQ(sink.error->message, "SFCommandBuffers nested deeper than 8");
   EXPECT_EQ(sink.error->bit_offset, 0u);  // the start of the buffer, before any of it is read
   EXPECT_EQ(count_of(sink.error->context, "SFCommandBuffer"), limit + 1);
+}
+
+// Each level's Conditional 101 nodes deep: a buffer's nodes count on from its Conditional.
+TEST(GpacIssue3324, NodesInNestedCommandBuffersShareTheDepthLimit) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v1_config(), graph, context);
+  unsigned deepest = 0;
+  decoder.set_trace([&](const TraceElement& element) { deepest = std::max(deepest, element.depth); });
+  ASSERT_TRUE(decoder.decode_access_unit(nested_command_buffers(4, 100), 1));
+  EXPECT_EQ(deepest, 2u);  // the second buffer's commands stop at depth 256, the third is not reached
+
+  NestedBufferSink sink(decoder);
+  sink.scene_replace(SceneContent{graph.root(), {}, {}, {}, false});
+  // A buffer described from the graph starts at depth 0 (where its node is, only the caller
+  // knows): the AU's scene and two buffers, and the third stops at depth 256.
+  EXPECT_EQ(sink.deepest, 3u);
+  ASSERT_TRUE(sink.error);
+  EXPECT_EQ(sink.error->code, Errc::LimitExceeded);
+  EXPECT_EQ(sink.error->message, "nodes nested deeper than 256");
+  EXPECT_EQ(count_of(sink.error->context, "SFCommandBuffer"), 3u);
 }
 
 // ---- gpac/gpac#1970: PROTO lists ----
