@@ -58,7 +58,8 @@ class CommandSink {
 };
 
 // The coding view of a PROTO's interface: one FieldSpec per interface field (ALL order; node
-// fields coded in SFWorldNode) and the fields of each id mode. Kept across AUs.
+// fields coded in SFWorldNode) and the fields of each id mode. Kept across AUs while the PROTO
+// lives on outside the cache.
 struct ProtoFields {
   std::vector<FieldSpec> specs;
   std::vector<std::uint16_t> def, in, out;

@@ -7,6 +7,7 @@
 
 #include "bifs/decoder/decoder.hpp"
 #include "systems/core/bit_writer.hpp"
+#include "tests/support/bifs_bits.hpp"
 
 namespace m4f::bifs {
 namespace {
@@ -163,6 +164,55 @@ TEST(BifsDecoder, QuantOptionsReachTheFieldDecoding) {
   EXPECT_EQ(decoded_translation_def(QuantOptions{.gpac_missing_bounds = false}), (Vec3f{-1, 1, -1 + 2.0f / 3.0f}));
   // GPAC's [0, 0], the default, collapses the range: every q decodes to 0, as MP4Box reads its own streams.
   EXPECT_EQ(decoded_translation_def(std::nullopt), (Vec3f{0, 0, 0}));
+}
+
+// Each AU declares a PROTO, puts an instance of it in place of the last one and deletes the
+// declaration: the PROTOs gone from the scene must not pile up in the decoder (its per-PROTO
+// field tables once kept every one alive, with its body: 0.9 KB and a node an AU).
+TEST(BifsDecoder, DeletedProtosDoNotAccumulate) {
+  systems::od::BifsConfig config;
+  config.version = 2;
+  config.node_id_bits = 1;
+  config.proto_id_bits = 1;
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(config, graph, context);
+  systems::BitWriter out;  // SceneReplace of DEF G Group {}
+  out.write(3, 2);
+  out.write(0, 8);
+  test::write_node_header(out, "SFTopNode", "Group", 1, 1);
+  out.write(0b01, 2);
+  out.write(0, 2);
+  out.align();
+  ASSERT_TRUE(decoder.decode_access_unit(out.take(), 1));
+  for (std::uint32_t au = 2; au < 1000; ++au) {
+    out.write(0b0001, 4);  // ProtoInsert of PROTO 0 [] { Group {} }
+    out.write(0, 8);
+    out.write(0b10000, 5);  // moreProto, ID 0, no field, not EXTERNPROTO, no PROTO in the body
+    test::write_node_header(out, "SFWorldNode", "Group");
+    out.write(0b01, 2);
+    out.write(0b00000, 5);  // no more body nodes, no ROUTEs, no quant/anim data, no more PROTOs
+    out.write(1, 1);
+    out.write(0b1001, 4);  // FieldReplace of G.children with [ an instance of PROTO 0 ]
+    out.write(0, 1);
+    test::write_in_field(out, "Group", "children");
+    out.write(0b01, 2);
+    out.write(0, 1);
+    test::write_proto_instance_header(out, "SF3DNode", 0, 1);
+    out.write(0b01, 2);
+    out.write(1, 1);
+    out.write(1, 1);
+    out.write(0b0001, 4);  // ProtoDelete of [ 0 ]
+    out.write(1, 8);
+    out.write(0b1100, 4);
+    out.write(0, 1);
+    out.align();
+    auto decoded = decoder.decode_access_unit(out.take(), au);
+    ASSERT_TRUE(decoded) << decoded.error().describe();
+  }
+  EXPECT_TRUE(graph.protos().empty());
+  // G, the instance, its body copy and the declaration it holds: no more.
+  EXPECT_EQ(graph.node_count(), 4u);
 }
 
 }  // namespace
