@@ -1,6 +1,6 @@
 // BIFS decoding throughput: MB/s of BIFS payload and nodes/s, on the largest scenes of the
 // corpus (when M4FACE_CORPUS is set) and on a synthetic 100k-vertex IndexedFaceSet, quantised and
-// not; plus the memory of a long FieldReplace stream, which must stay flat.
+// not; plus the memory of long command streams, which must stay flat.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -287,7 +287,7 @@ void write_mesh_file(const std::string& path) {
   if (!writer->write_sample(track, mesh_scene(true), 1000, true) || !writer->finish()) std::abort();
 }
 
-// ---- a long command stream ----
+// ---- long command streams ----
 
 // AU 0: SceneReplace of Group { children [ DEF T Transform {} ] }; then `count` AUs each of one
 // FieldReplace of T.translation.
@@ -321,17 +321,63 @@ std::vector<std::vector<std::uint8_t>> field_replace_stream(std::uint32_t count)
   return units;
 }
 
-void BM_FieldReplaceStream(benchmark::State& state) {
-  const auto units = field_replace_stream(std::uint32_t(state.range(0)));
+// AU 0: SceneReplace of DEF G Group {}; then `count` AUs each declaring PROTO 0 [] { Group {} },
+// putting an instance of it in G.children in place of the last one, and deleting the declaration.
+std::vector<std::vector<std::uint8_t>> proto_stream(std::uint32_t count) {
+  std::vector<std::vector<std::uint8_t>> units;
+  sys::BitWriter out;
+  out.write(3, 2);
+  out.write(0, 8);
+  write_node_header(out, "SFTopNode", "Group", 1, 1);
+  out.write(0b01, 2);
+  out.write(0, 2);
+  out.align();
+  units.push_back(out.take());
+  for (std::uint32_t i = 0; i < count; ++i) {
+    out.write(0b0001, 4);   // ProtoInsert
+    out.write(0, 8);
+    out.write(0b10000, 5);  // moreProto, ID 0, no field, not EXTERNPROTO, no PROTO in the body
+    write_node_header(out, "SFWorldNode", "Group");
+    out.write(0b01, 2);
+    out.write(0b00000, 5);  // no more body nodes, ROUTEs, quant/anim data or PROTOs
+    out.write(1, 1);
+    out.write(0b1001, 4);  // FieldReplace of G.children
+    out.write(0, 1);
+    m4f::test::write_in_field(out, "Group", "children");
+    out.write(0b010, 3);
+    m4f::test::write_proto_instance_header(out, "SF3DNode", 0, 1);
+    out.write(0b01, 2);
+    out.write(0b11, 2);
+    out.write(0b0001, 4);  // ProtoDelete of [ 0 ]
+    out.write(1, 8);
+    out.write(0b1100, 4);
+    out.write(0, 1);
+    out.align();
+    units.push_back(out.take());
+  }
+  return units;
+}
+
+sys::od::BifsConfig stream_config(bool protos) {
+  sys::od::BifsConfig config = mesh_config();
+  if (protos) {
+    config.version = 2;
+    config.proto_id_bits = 1;
+  }
+  return config;
+}
+
+void BM_LongStream(benchmark::State& state, bool protos) {
+  const auto units = protos ? proto_stream(std::uint32_t(state.range(0))) : field_replace_stream(std::uint32_t(state.range(0)));
   double at_first_thousand = 0, at_end = 0;
   std::uint64_t nodes = 0;
   for (auto _ : state) {
     bifs::SceneGraph graph;
     sys::ParseContext context;
-    bifs::Decoder decoder(mesh_config(), graph, context);
+    bifs::Decoder decoder(stream_config(protos), graph, context);
     for (std::uint32_t i = 0; i < units.size(); ++i) {
       if (!decoder.decode_access_unit(units[i], i + 1)) {
-        state.SkipWithError("a FieldReplace did not decode");
+        state.SkipWithError("an AU did not decode");
         return;
       }
       if (i == 1000) at_first_thousand = current_rss_mib();
@@ -342,9 +388,11 @@ void BM_FieldReplaceStream(benchmark::State& state) {
   state.SetItemsProcessed(std::int64_t(units.size() * state.iterations()));
   state.counters["rss_after_1000_AUs_MiB"] = at_first_thousand;
   state.counters["rss_at_end_MiB"] = at_end;
+  state.counters["rss_growth_KiB"] = (at_end - at_first_thousand) * 1024;
   state.counters["nodes_alive_at_end"] = double(nodes);
 }
-BENCHMARK(BM_FieldReplaceStream)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LongStream, field_replace, false)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LongStream, proto_insert_instance_delete, true)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
