@@ -11,5 +11,6 @@ using Runner = std::function<int()>;
 
 Runner add_info_command(CLI::App& app);
 Runner add_scene_command(CLI::App& app);
+Runner add_fap_command(CLI::App& app);
 
 }  // namespace m4f::app

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   };
   add(&m4f::app::add_info_command, "info", "Show the systems layer of an MPEG-4 file: IOD, streams, OD commands");
   add(&m4f::app::add_scene_command, "scene", "Decode the BIFS scene of an MPEG-4 file (BT or JSON)");
+  add(&m4f::app::add_fap_command, "fap", "Encode, decode and measure facial animation (FBA) streams and .fap files");
   CLI11_PARSE(app, argc, argv);
   for (auto& [sub, run] : runners) {
     if (sub->parsed()) return run();

@@ -242,6 +242,7 @@ Result<bool> Demuxer::next(AccessUnit& unit) {
   unit.cts = sample.cts + lane.presentation_shift;
   unit.timescale = track.timescale;
   unit.random_access_point = sample.sync;
+  unit.file_offset = sample.offset;
   return true;
 }
 

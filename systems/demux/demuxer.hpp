@@ -21,6 +21,7 @@ struct AccessUnit {
   std::int64_t cts = 0;
   std::uint32_t timescale = 1;
   bool random_access_point = false;
+  std::uint64_t file_offset = 0;  // of the AU's first byte
   std::vector<std::uint8_t> bytes;
 
   double dts_seconds() const { return double(dts) / timescale; }

@@ -808,6 +808,10 @@ CORRUPT_FILE_TEST(FbaMissingStuffingBit, "fba-missing-stuffing-bit.fba") {
                {Errc::Invalid, 253, "plane[0]/low-level FAPs", "a 0 where the stuffing 1 after 22 zeros is due"});
 }
 
+CORRUPT_FILE_TEST(FbaGroupMaskPastTheEnd, "fba-group-mask-past-the-end.fba") {
+  expect_error(fba_error(this_file()), this_file(), {Errc::Truncated, at_byte(23), "plane[0]", "the data end inside the mask of group 2"});
+}
+
 CORRUPT_FILE_TEST(FbaVisualObjectNotFba, "fba-visual-object-not-fba.fba") {
   expect_error(fba_error(this_file()), this_file(),
                {Errc::Unsupported, 73, "visual_object", "visual_object_type 2 is not an FBA object (0100)"});

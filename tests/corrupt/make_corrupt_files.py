@@ -943,6 +943,9 @@ def fba_files():
     # 40 zeros where the FAP segment starts: no stuffing 1 after the 22nd.
     data, starts = fba_bits([FBA_INTRA_HEADER + " 0000 " + "0" * 40])
     write("fba-missing-stuffing-bit.fba", data, f"stuffing due at bit {starts[0] + 79 + 22}")
+    # The group 2 mask (plane bits 30..45) runs past the end of the data.
+    cut = (starts[0] + 36) // 8
+    write("fba-group-mask-past-the-end.fba", data[:cut], f"cut at byte {cut}, inside the group 2 mask from bit {starts[0] + 30}")
     data = bytearray(fba_bits([intra])[0])
     data[9] = 0x13  # visual_object_type 0010, still texture
     write("fba-visual-object-not-fba.fba", bytes(data), "visual_object_type at bit 73")

@@ -11,3 +11,7 @@ target_compile_definitions(corpus_trace_tests PRIVATE M4FACE_BINARY="$<TARGET_FI
                            M4FACE_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 m4face_add_test(corpus_fap_tests corpus_fap_test.cpp)
 m4face_add_test(corpus_fba_tests corpus_fba_test.cpp)
+m4face_add_test(fap_command_tests fap_command_test.cpp)
+add_dependencies(fap_command_tests m4face)
+target_compile_definitions(fap_command_tests PRIVATE M4FACE_BINARY="$<TARGET_FILE:m4face>")
+target_link_libraries(fap_command_tests PRIVATE nlohmann_json::nlohmann_json)

@@ -269,6 +269,11 @@ Result<Step> FbaDecoder::State::plane_step(std::span<const std::uint8_t> data, s
     const std::size_t byte = std::size_t(candidates[i] / 8);
     if (byte + 4 > data.size()) {
       if (!at_end) return Step::NeedMore;
+      const bool start_code_begun = byte < data.size() && data[byte] == 0 && (byte + 1 >= data.size() || data[byte + 1] == 0) &&
+                                    (byte + 2 >= data.size() || data[byte + 2] == 1);
+      if (start_code_begun && !access_unit) {
+        return error(Errc::Truncated, base_bits + size_bits, "the data end inside a start code", plane_path());
+      }
       continue;
     }
     if (!is_prefix(data, byte)) continue;
@@ -335,7 +340,7 @@ Result<Plane> FbaDecoder::State::decode_plane(std::span<const std::uint8_t> data
   p.start_code = start_code;
   p.bit_offset = base_bits + boundary;
   const std::uint64_t end_bit = base_bits + std::uint64_t{data.size()} * 8;
-  auto truncated = [&](const char* where) {
+  auto truncated = [&](std::string_view where) {
     Error e = context.error(Errc::Truncated, end_bit, fmt::format("the data end inside {}", where));
     e.context = path;
     return e;
@@ -411,6 +416,7 @@ Result<Plane> FbaDecoder::State::decode_plane(std::span<const std::uint8_t> data
         const bool bit = type == FapMaskType::All || ((type == FapMaskType::Retain || type == FapMaskType::Interpolate) && in.read_bit());
         coded[std::size_t(f - 1)] = bit;
       }
+      if (in.failed()) return truncated(fmt::format("the mask of group {}", g + 1));
     }
     p.suggested_gender = in.read_bit();
     const std::uint64_t type_bit = in.file_bit_offset();
@@ -455,11 +461,14 @@ Result<Plane> FbaDecoder::State::decode_plane(std::span<const std::uint8_t> data
   p.coded = coded;
 
   // One arithmetic segment: reset, symbols, then the rewind of §10.
+  bool unchecked_tail = false;
   auto end_segment = [&](const ArithDecoder& decoder, const char* what) -> Result<void> {
     const ArithDecoder::End end = decoder.finish();
     // A segment's last bits decide its last symbols: with more data to come, a segment that
-    // read past the end waits for it.
+    // read past the end waits for it. An AU may end right after its last segment; a raw stream
+    // that does so may have been cut inside it, which the plane's end checks.
     if (end.past_end || (end.read_past_end && !at_end)) return truncated(what);
+    if (end.read_past_end && !access_unit) unchecked_tail = true;
     if (end.missing_stuffing) {
       return fail(Errc::Invalid, base_bits + *end.missing_stuffing, "a 0 where the stuffing 1 after 22 zeros is due", what);
     }
@@ -535,6 +544,16 @@ Result<Plane> FbaDecoder::State::decode_plane(std::span<const std::uint8_t> data
   }
   plane.end = in.position();
   p.bits = base_bits + plane.end - p.bit_offset;
+  if (unchecked_tail) {
+    // The raw stream ends without the start code after this plane (decision F26): zeros read
+    // past a cut can decode as symbols, so only a plane that ends in exactly its
+    // next_start_code() stuffing is kept, with a warning, and not in Strict mode.
+    const std::uint64_t size_bits = std::uint64_t{data.size()} * 8;
+    const bool stuffing_to_end = (plane.end & 7) == 0 ? size_bits == plane.end + 8 && data[plane.end / 8] == kStuffingByte
+                                                      : size_bits == ((plane.end + 7) & ~std::uint64_t{7}) && is_stuffing_to_boundary(data, plane.end);
+    if (!stuffing_to_end || context.strict()) return truncated("low-level FAPs (the stream ends without a start code after the plane)");
+    plane.warnings.push_back({path, end_bit, "the stream ends without a start code after this plane: its last symbols are unchecked", 0, 0});
+  }
   return plane;
 }
 

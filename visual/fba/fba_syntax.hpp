@@ -100,7 +100,7 @@ struct FbaPlaneInfo {
   std::array<bool, 4> new_minmax{};        // lists sent, in BoundList order (intra planes)
   bool start_code = false;                 // the plane began with fba_object_plane_start_code
   std::uint64_t bit_offset = 0;            // where the plane (its start code) begins
-  std::uint64_t bits = 0;                  // its size, start code and stuffing included
+  std::uint64_t bits = 0;                  // from its start code to its last bit, before next_start_code()
 };
 
 // One decoded time instant.

@@ -12,3 +12,6 @@ target_link_libraries(fba_bitstream_tests PRIVATE m4face::visual)
 
 m4face_add_test(fba_round_trip_tests fba_round_trip_test.cpp)
 target_link_libraries(fba_round_trip_tests PRIVATE m4face::visual)
+
+m4face_add_test(fap_evaluation_tests fap_evaluation_test.cpp)
+target_link_libraries(fap_evaluation_tests PRIVATE m4face::visual)
