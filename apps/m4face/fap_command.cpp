@@ -520,7 +520,8 @@ sys::Result<std::vector<std::string>> write_sweep(const SweepOptions& o, const s
   std::string rate_csv = "sequence,source_fps,coding_fps,symmetry,frames_coded,packet_bits,kbps,saving_vs_full_rate_pct,saving_vs_no_symmetry_pct,psnr_db\n";
   std::string time_csv = "sequence,coding_fps,symmetry,window_start_s,kbps\n";
   std::vector<ChartSeries> quant_series, psnr_series, rate_series;
-  for (const SweepSequence& s : sequences) {
+  for (std::size_t k = 0; k < sequences.size(); ++k) {
+    const SweepSequence& s = sequences[k];
     ChartSeries by_q{s.name, {}}, by_rate{s.name, {}};
     for (const SweepRun& run : s.quant) {
       const auto& r = run.result;
@@ -532,7 +533,7 @@ sys::Result<std::vector<std::string>> write_sweep(const SweepOptions& o, const s
     quant_series.push_back(std::move(by_q));
     psnr_series.push_back(std::move(by_rate));
     for (const bool symmetry : {false, true}) {
-      ChartSeries series{s.name + (symmetry ? " left" : ""), {}};
+      ChartSeries series{s.name + (symmetry ? " left" : ""), {}, int(k), symmetry};
       const SweepRun* full = find_run(s.rate, s.frame_rate, symmetry);
       for (const SweepRun& run : s.rate) {
         if (run.symmetry != symmetry) continue;

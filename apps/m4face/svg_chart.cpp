@@ -12,7 +12,8 @@ namespace {
 
 constexpr double kWidth = 760, kHeight = 480;
 constexpr double kLeft = 70, kRight = 190, kTop = 40, kBottom = 60;  // margins; the legend sits on the right
-constexpr std::array<const char*, 8> kColors{"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+constexpr std::array<const char*, 10> kColors{"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                              "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 
 std::string escaped(const std::string& text) {
   std::string out;
@@ -95,19 +96,20 @@ std::string line_chart_svg(const ChartLayout& layout, const std::vector<ChartSer
   svg += fmt::format("<text transform=\"translate(18 {}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n", kTop + plot_height / 2,
                      escaped(layout.y_label));
   for (std::size_t i = 0; i < series.size(); ++i) {
-    const char* color = kColors[i % kColors.size()];
+    const char* color = kColors[std::size_t(series[i].color >= 0 ? series[i].color : int(i)) % kColors.size()];
+    const char* dash = series[i].dashed ? " stroke-dasharray=\"6 4\"" : "";
     std::string path;
     for (const auto& [x, y] : series[i].points) {
       if (!std::isfinite(x) || !std::isfinite(y)) continue;
       path += fmt::format("{}{:.1f},{:.1f}", path.empty() ? "" : " ", px(x), py(y));
     }
-    svg += fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"2\"/>\n", path, color);
+    svg += fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"2\"{}/>\n", path, color, dash);
     for (const auto& [x, y] : series[i].points) {
       if (std::isfinite(x) && std::isfinite(y)) svg += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3\" fill=\"{}\"/>\n", px(x), py(y), color);
     }
     const double legend_y = kTop + 10 + double(i) * 20;
-    svg += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"{3}\" stroke-width=\"2\"/>\n", kWidth - kRight + 15,
-                       legend_y, kWidth - kRight + 40, color);
+    svg += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"{3}\" stroke-width=\"2\"{4}/>\n", kWidth - kRight + 15,
+                       legend_y, kWidth - kRight + 40, color, dash);
     svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>\n", kWidth - kRight + 46, legend_y + 4, escaped(series[i].label));
   }
   svg += "</svg>\n";

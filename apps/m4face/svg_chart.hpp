@@ -10,6 +10,8 @@ namespace m4f::app {
 struct ChartSeries {
   std::string label;
   std::vector<std::pair<double, double>> points;  // (x, y); points that are not finite are left out
+  int color = -1;       // an index into the palette; -1: the series' own position
+  bool dashed = false;  // e.g. a variant of the series with the same color
 };
 
 struct ChartLayout {
