@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "systems/od/bifs_config.hpp"
+#include "systems/od/ui_config.hpp"
 #include "systems/core/parse_context.hpp"
 
 namespace m4f::app {
@@ -12,6 +13,7 @@ namespace od = systems::od;
 namespace {
 
 constexpr std::uint8_t kSceneDescriptionStream = 0x03;
+constexpr std::uint8_t kInteractionStream = 0x0A;
 
 class Lines {
  public:
@@ -33,6 +35,39 @@ class Lines {
   int indent_;
   std::string out_;
 };
+
+// As the BT writer writes SFStrings: only '"' is escaped.
+std::string quoted(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string percent_hex(const std::vector<std::uint8_t>& bytes) {
+  std::string out;
+  for (auto byte : bytes) out += fmt::format("%{:02X}", byte);
+  return out;
+}
+
+// False when the bytes are no UIConfig; the caller then prints them raw.
+bool ui_config(Lines& out, const std::vector<std::uint8_t>& bytes) {
+  systems::ParseContext context;
+  auto config = od::parse_ui_config(bytes, context);
+  if (!config) return false;
+  out.open("decSpecificInfo UIConfig {");
+  out.line("deviceName " + quoted(config->device_name));
+  // GPAC prints each as a one-character string, a NUL as "".
+  const auto character = [](std::uint8_t c) { return c == 0 ? std::string() : std::string(1, char(c)); };
+  if (config->term_char) out.line("termChar " + quoted(character(*config->term_char)));
+  if (config->del_char) out.line("delChar " + quoted(character(*config->del_char)));
+  // GPAC spells an HTKSensor's data as its word and phoneme list; it stays hex here.
+  if (!config->ui_data.empty()) out.line("uiData " + percent_hex(config->ui_data));
+  out.close("}");
+  return true;
+}
 
 void bifs_config(Lines& out, const std::vector<std::uint8_t>& bytes, std::uint8_t oti) {
   systems::ParseContext context;
@@ -65,13 +100,11 @@ void es_descriptor(Lines& out, const od::EsDescriptor& esd, const std::string& m
   out.number("maxBitrate", dc.max_bitrate);
   out.number("avgBitrate", dc.avg_bitrate);
   if (dc.decoder_specific_info && !dc.decoder_specific_info->empty()) {
-    if (dc.stream_type == 0x03 && (dc.object_type_indication == 1 || dc.object_type_indication == 2)) {
+    if (dc.stream_type == kSceneDescriptionStream && (dc.object_type_indication == 1 || dc.object_type_indication == 2)) {
       bifs_config(out, *dc.decoder_specific_info, dc.object_type_indication);
-    } else {
-      std::string info;
-      for (auto byte : *dc.decoder_specific_info) info += fmt::format("%{:02X}", byte);
+    } else if (dc.stream_type != kInteractionStream || !ui_config(out, *dc.decoder_specific_info)) {
       out.open("decSpecificInfo DecoderSpecificInfo {");
-      out.line("info " + info);
+      out.line("info " + percent_hex(*dc.decoder_specific_info));
       out.close("}");
     }
   }

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "systems/core/bit_reader.hpp"
+#include "systems/od/ui_config.hpp"
 
 namespace m4f::systems::od {
 namespace {
@@ -133,6 +134,20 @@ Result<DecodedInfo> decode_audio_specific_config(std::span<const std::uint8_t> b
 
 }  // namespace
 
+DecodedInfo describe_ui_config(const UiConfig& config) {
+  DecodedInfo info;
+  info.kind = "UIConfig";
+  add_text(info, "deviceName", config.device_name);
+  if (config.term_char) add_text(info, "termChar", std::string(1, char(*config.term_char)));
+  if (config.del_char) add_text(info, "delChar", std::string(1, char(*config.del_char)));
+  if (!config.ui_data.empty()) {
+    std::string hex;
+    for (auto byte : config.ui_data) hex += fmt::format("{:02x}", byte);
+    add_text(info, "uiData", hex);
+  }
+  return info;
+}
+
 DecodedInfo describe_bifs_config(const BifsConfig& config) {
   DecodedInfo info;
   info.kind = config.version == 1 ? "BIFSConfig" : "BIFSv2Config";
@@ -170,6 +185,10 @@ Result<std::optional<DecodedInfo>> decode_decoder_specific_info(std::uint8_t str
   if (stream_type == 0x03 && (object_type_indication == 0x01 || object_type_indication == 0x02)) {
     M4F_TRY_ASSIGN(auto config, parse_bifs_config(bytes, object_type_indication, context, base_bit_offset));
     return std::optional<DecodedInfo>(describe_bifs_config(config));
+  }
+  if (stream_type == 0x0A) {  // every Interaction stream, whatever its OTI, as GPAC
+    M4F_TRY_ASSIGN(auto config, parse_ui_config(bytes, context, base_bit_offset));
+    return std::optional<DecodedInfo>(describe_ui_config(config));
   }
   if (stream_type == 0x04 && object_type_indication == 0x20) {
     M4F_TRY_ASSIGN(auto info, decode_visual_config(bytes, context, base_bit_offset));

@@ -1,7 +1,8 @@
 // Decoding of DecoderSpecificInfo payloads we understand, into named fields for display:
 // BIFSConfig (scene streams), the MPEG-4 Visual configuration headers (14496-2 clause 6.2.2:
 // VisualObjectSequence, VisualObject, VideoObjectLayer up to its size) and the MPEG-4 Audio
-// AudioSpecificConfig (14496-3 clause 1.6.2.1, first fields).
+// AudioSpecificConfig (14496-3 clause 1.6.2.1, first fields), and the UIConfig of InputSensor
+// streams.
 #pragma once
 
 #include <cstdint>
@@ -13,6 +14,7 @@
 
 #include "systems/core/parse_context.hpp"
 #include "systems/od/bifs_config.hpp"
+#include "systems/od/ui_config.hpp"
 
 namespace m4f::systems::od {
 
@@ -22,7 +24,7 @@ struct InfoField {
 };
 
 struct DecodedInfo {
-  std::string kind;  // "BIFSConfig", "BIFSv2Config", "VisualConfig", "AudioSpecificConfig"
+  std::string kind;  // "BIFSConfig", "BIFSv2Config", "VisualConfig", "AudioSpecificConfig", "UIConfig"
   std::vector<InfoField> fields;
 };
 
@@ -33,6 +35,8 @@ Result<std::optional<DecodedInfo>> decode_decoder_specific_info(std::uint8_t str
                                                                 std::uint64_t base_bit_offset = 0);
 
 DecodedInfo describe_bifs_config(const BifsConfig& config);
+// uiData as lower-case hex, as the JSON output writes bytes.
+DecodedInfo describe_ui_config(const UiConfig& config);
 
 // Names for stream types and object type indications (14496-1 Tables 5 and 6).
 const char* stream_type_name(std::uint8_t stream_type);

@@ -30,6 +30,7 @@
 #include "systems/mp4/mp4_reader.hpp"
 #include "systems/od/bifs_config.hpp"
 #include "systems/od/commands.hpp"
+#include "systems/od/ui_config.hpp"
 #include "systems/sl/sl_packet.hpp"
 #include "visual/fap/fap_file.hpp"
 #include "visual/fba/fba_decoder.hpp"
@@ -362,6 +363,20 @@ CORRUPT_FILE_TEST(BifsConfigTruncatedInEsds, "mp4-bifsconfig-truncated-in-esds.m
   EXPECT_TRUE(contains(text, "byte 492: ")) << text;
 }
 
+CORRUPT_FILE_TEST(UiConfigDeviceNamePastDsi, "mp4-uiconfig-device-name-past-dsi.mp4") {
+  // The InputSensor track's UIConfig (byte 915) says 9 bytes of deviceName and has 3.
+  auto demuxer = demux::Demuxer::open_file(this_file());
+  ASSERT_TRUE(demuxer) << demuxer.error().describe();
+  ParseContext context({}, Strictness::Normal, this_file());
+  auto report = demux::build_report(*demuxer, context);
+  ASSERT_TRUE(report) << report.error().describe();
+  ASSERT_EQ(report->streams.size(), 2u);
+  const std::string& text = report->streams[1].decoded_info_error;
+  EXPECT_TRUE(contains(text, this_file())) << text;
+  EXPECT_TRUE(contains(text, "DecoderSpecificInfo/UIConfig: Truncated: deviceName of 9 bytes runs past the UIConfig, which has 3 left")) << text;
+  EXPECT_TRUE(contains(text, "byte 915: ")) << text;
+}
+
 CORRUPT_FILE_TEST(OdEsIdRefOutsideMpod, "mp4-od-es-id-ref-outside-mpod.mp4") {
   // The OD track's first AU (bytes [34, 44)) names ES_ID_Ref 5; tref/mpod lists one track. The
   // report keeps the error per AU; it must still place it in the file.
@@ -454,6 +469,14 @@ CORRUPT_FILE_TEST(BifsConfigTruncated, "bifsconfig-truncated.bin") {
   ASSERT_FALSE(config);
   expect_error(config.error(), this_file(),
                {Errc::Truncated, at_byte(0), "BIFSConfig", "3 bytes are too few for a version 1 BIFSConfig"});
+}
+
+CORRUPT_FILE_TEST(UiConfigStringSensorWithoutDelChar, "uiconfig-string-sensor-without-del-char.bin") {
+  ParseContext context({}, Strictness::Normal, this_file());
+  const auto bytes = bytes_of(this_file());
+  auto config = od::parse_ui_config(bytes, context);
+  ASSERT_FALSE(config);
+  expect_error(config.error(), this_file(), {Errc::Truncated, at_byte(13), "UIConfig", "StringSensor termChar without its delChar"});
 }
 
 // BIFS inputs in the fuzz target's framing: two config bytes, then AUs separated by 0xA5

@@ -415,6 +415,14 @@ def mp4_files():
     dsi_at = esds.fields_offset() + 2 + 3 + 2 + 13 + 2
     write("mp4-bifsconfig-truncated-in-esds.mp4", data, f"DSI (1 byte) at byte {dsi_at}")
 
+    # An InputSensor (Interaction, streamType 0x0A) track whose UIConfig names a deviceName of 9
+    # bytes and holds 3 of them.
+    m = Movie([Track(1, [b"\xC0\x01"]), Track(2, [b"\x00"], esd=es_descriptor(es_id=2, stream_type=0x0A, oti=0, dsi=b"\x09Key"))])
+    data = m.build()
+    esds = m.traks[1].child("mdia").child("minf").child("stbl").child("stsd").child("mp4s").child("esds")
+    dsi_at = esds.fields_offset() + 2 + 3 + 2 + 13 + 2
+    write("mp4-uiconfig-device-name-past-dsi.mp4", data, f"UIConfig (4 bytes) at byte {dsi_at}")
+
 
 def od_track_files():
     # An OD track whose ObjectDescriptorUpdate names ES_ID_Ref 5; its mpod lists one track.
@@ -484,6 +492,9 @@ def od_files():
 def dsi_and_sl_files():
     # BIFSConfig with hasSize set in both layouts but only 3 bytes: too short for either.
     write("bifsconfig-truncated.bin", b"\x00\x28\x50", "3 bytes; v1 needs 6, v2 needs 7")
+
+    # A StringSensor UIConfig with its termChar and no delChar.
+    write("uiconfig-string-sensor-without-del-char.bin", b"\x0cStringSensor\x0d", "termChar at byte 13, the last")
 
     # SL packet header under the config stated in corrupt_inputs_test.cpp (AU start/end, RAP,
     # 8-bit AU_seqNum, timestamps of 32 bits): DTS and CTS flags set, 3 bytes given.

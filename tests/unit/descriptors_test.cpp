@@ -4,6 +4,7 @@
 
 #include "systems/od/decoder_specific_info.hpp"
 #include "systems/od/descriptors.hpp"
+#include "systems/od/ui_config.hpp"
 
 namespace m4f::systems::od {
 namespace {
@@ -212,6 +213,68 @@ TEST(DecoderSpecificInfo, UnknownStreamsAreLeftForHex) {
   auto info = decode_decoder_specific_info(0x04, 0x21, bytes, context);
   ASSERT_TRUE(info);
   EXPECT_FALSE(info->has_value());
+}
+
+TEST(UiConfig, KeySensorHasOnlyItsDeviceName) {
+  const std::vector<std::uint8_t> dsi = {9, 'K', 'e', 'y', 'S', 'e', 'n', 's', 'o', 'r'};
+  ParseContext context;
+  auto config = parse_ui_config(dsi, context);
+  ASSERT_TRUE(config) << config.error().describe();
+  EXPECT_EQ(config->device_name, "KeySensor");
+  EXPECT_FALSE(config->term_char);
+  EXPECT_TRUE(config->ui_data.empty());
+}
+
+TEST(UiConfig, StringSensorCharactersThenDeviceData) {
+  // "stringsensor" in any case; termChar '\r', delChar 0x08, then two bytes of device data.
+  const std::vector<std::uint8_t> dsi = {12, 's', 't', 'r', 'i', 'n', 'g', 'S', 'E', 'N', 'S', 'O', 'R', 0x0D, 0x08, 0xAB, 0xCD};
+  ParseContext context;
+  auto config = parse_ui_config(dsi, context);
+  ASSERT_TRUE(config) << config.error().describe();
+  EXPECT_EQ(config->term_char, 0x0D);
+  EXPECT_EQ(config->del_char, 0x08);
+  EXPECT_EQ(config->ui_data, (std::vector<std::uint8_t>{0xAB, 0xCD}));
+}
+
+TEST(UiConfig, OtherDevicesKeepTheirBytesAsData) {
+  const std::vector<std::uint8_t> dsi = {3, 'M', 'i', 'c', 0x01, 0x02};
+  ParseContext context;
+  auto config = parse_ui_config(dsi, context);
+  ASSERT_TRUE(config);
+  EXPECT_FALSE(config->term_char);
+  EXPECT_EQ(config->ui_data, (std::vector<std::uint8_t>{0x01, 0x02}));
+}
+
+TEST(UiConfig, TruncationsAreErrorsAtTheirByte) {
+  ParseContext context;
+  auto empty = parse_ui_config({}, context, 800);
+  ASSERT_FALSE(empty);
+  EXPECT_EQ(empty.error().code, Errc::Truncated);
+  EXPECT_EQ(empty.error().bit_offset, 800u);
+
+  const std::vector<std::uint8_t> short_name = {9, 'K', 'e', 'y'};
+  auto name = parse_ui_config(short_name, context, 800);
+  ASSERT_FALSE(name);
+  EXPECT_EQ(name.error().code, Errc::Truncated);
+  EXPECT_EQ(name.error().bit_offset, 800u);
+  EXPECT_EQ(name.error().context, "UIConfig");
+
+  const std::vector<std::uint8_t> lone_term_char = {12, 'S', 't', 'r', 'i', 'n', 'g', 'S', 'e', 'n', 's', 'o', 'r', 0x0D};
+  auto chars = parse_ui_config(lone_term_char, context, 800);
+  ASSERT_FALSE(chars);
+  EXPECT_EQ(chars.error().code, Errc::Truncated);
+  EXPECT_EQ(chars.error().bit_offset, 800u + 13 * 8);
+}
+
+TEST(DecoderSpecificInfo, InteractionStreamsDecodeAsUiConfig) {
+  const std::vector<std::uint8_t> dsi = {9, 'K', 'e', 'y', 'S', 'e', 'n', 's', 'o', 'r'};
+  ParseContext context;
+  auto info = decode_decoder_specific_info(0x0A, 0x00, dsi, context);
+  ASSERT_TRUE(info && info->has_value());
+  EXPECT_EQ((*info)->kind, "UIConfig");
+  ASSERT_EQ((*info)->fields.size(), 1u);
+  EXPECT_EQ((*info)->fields[0].name, "deviceName");
+  EXPECT_EQ(std::get<std::string>((*info)->fields[0].value), "KeySensor");
 }
 
 }  // namespace
