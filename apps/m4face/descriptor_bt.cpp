@@ -13,6 +13,7 @@ namespace od = systems::od;
 namespace {
 
 constexpr std::uint8_t kSceneDescriptionStream = 0x03;
+constexpr std::uint8_t kClockReferenceStream = 0x02;
 constexpr std::uint8_t kInteractionStream = 0x0A;
 
 class Lines {
@@ -86,7 +87,7 @@ void bifs_config(Lines& out, const std::vector<std::uint8_t>& bytes, std::uint8_
   out.close("}");
 }
 
-void es_descriptor(Lines& out, const od::EsDescriptor& esd, const std::string& mux_file) {
+void es_descriptor(Lines& out, const od::EsDescriptor& esd, const MuxSource& mux) {
   out.open("ES_Descriptor {");
   out.line(fmt::format("ES_ID {}", esd.es_id));
   if (esd.depends_on_es_id) out.line(fmt::format("dependsOn_ES_ID {}", *esd.depends_on_es_id));
@@ -125,16 +126,21 @@ void es_descriptor(Lines& out, const od::EsDescriptor& esd, const std::string& m
   out.number("AU_Length", sl.au_length);
   out.close("}");
   // GPAC's importer names the track of media streams only: a scene stream carries none.
-  if (!mux_file.empty() && esd.decoder_config.stream_type != kSceneDescriptionStream) {
+  if (!mux.file.empty() && esd.decoder_config.stream_type == kClockReferenceStream) {
+    const auto found = mux.track_duration_ms.find(esd.es_id);
     out.open("muxInfo MuxInfo {");
-    out.line(fmt::format("fileName \"{}#{}\"", mux_file, esd.es_id));
+    out.number("duration", found != mux.track_duration_ms.end() ? found->second : 0);
+    out.close("}");
+  } else if (!mux.file.empty() && esd.decoder_config.stream_type != kSceneDescriptionStream) {
+    out.open("muxInfo MuxInfo {");
+    out.line(fmt::format("fileName \"{}#{}\"", mux.file, esd.es_id));
     out.line("streamFormat \"MP4\"");
     out.close("}");
   }
   out.close("}");
 }
 
-void descriptor_body(Lines& out, const od::ObjectDescriptor& d, const std::string& mux_file) {
+void descriptor_body(Lines& out, const od::ObjectDescriptor& d, const MuxSource& mux) {
   out.line(fmt::format("objectDescriptorID {}", d.od_id));
   if (d.url) out.line(fmt::format("URLstring \"{}\"", *d.url));
   if (d.profile_levels) {
@@ -147,15 +153,15 @@ void descriptor_body(Lines& out, const od::ObjectDescriptor& d, const std::strin
   }
   if (!d.es_descriptors.empty()) {
     out.open("esDescr [");
-    for (const auto& esd : d.es_descriptors) es_descriptor(out, esd, mux_file);
+    for (const auto& esd : d.es_descriptors) es_descriptor(out, esd, mux);
     out.close("]");
   }
 }
 
-std::string object_descriptor(const od::ObjectDescriptor& d, int indent, const std::string& mux_file, bool as_mp4_od) {
+std::string object_descriptor(const od::ObjectDescriptor& d, int indent, const MuxSource& mux, bool as_mp4_od) {
   Lines out(indent);
   out.open(d.is_initial() ? "InitialObjectDescriptor {" : as_mp4_od ? "MP4ObjectDescriptor {" : "ObjectDescriptor {");
-  descriptor_body(out, d, mux_file);
+  descriptor_body(out, d, mux);
   out.close("}");
   return out.take();
 }
@@ -164,11 +170,11 @@ bool url_only(const od::ObjectDescriptor& d) { return d.url && d.es_descriptors.
 
 }  // namespace
 
-std::string bt_object_descriptor(const od::ObjectDescriptor& d, int indent, const std::string& mux_file) {
-  return object_descriptor(d, indent, mux_file, url_only(d));
+std::string bt_object_descriptor(const od::ObjectDescriptor& d, int indent, const MuxSource& mux) {
+  return object_descriptor(d, indent, mux, url_only(d));
 }
 
-std::string bt_od_command(const od::Command& command, int indent, const std::string& mux_file) {
+std::string bt_od_command(const od::Command& command, int indent, const MuxSource& mux) {
   Lines out(indent);
   const auto ids = [](const std::vector<std::uint16_t>& list) { return fmt::format("{}", fmt::join(list, " ")); };
   if (const auto* update = std::get_if<od::ObjectDescriptorUpdate>(&command)) {
@@ -178,7 +184,7 @@ std::string bt_od_command(const od::Command& command, int indent, const std::str
                                        [](const od::ObjectDescriptor& d) { return !d.es_descriptors.empty(); });
     out.open("UPDATE OD [");
     for (const auto& d : update->descriptors)
-      out.append(object_descriptor(d, out.indent(), mux_file, url_only(d) && !rewritten));
+      out.append(object_descriptor(d, out.indent(), mux, url_only(d) && !rewritten));
     out.close("]");
   } else if (const auto* remove = std::get_if<od::ObjectDescriptorRemove>(&command)) {
     out.line(fmt::format("REMOVE OD [{}]", ids(remove->od_ids)));
@@ -186,7 +192,7 @@ std::string bt_od_command(const od::Command& command, int indent, const std::str
     out.line(fmt::format("UPDATE ESD in {}", es_update->od_id));
     Lines inner(indent + 1);
     inner.open("esDescr [");
-    for (const auto& esd : es_update->descriptors) es_descriptor(inner, esd, mux_file);
+    for (const auto& esd : es_update->descriptors) es_descriptor(inner, esd, mux);
     inner.close("]");
     out.append(inner.take());
   } else if (const auto* es_remove = std::get_if<od::EsDescriptorRemove>(&command)) {

@@ -201,6 +201,20 @@ json value_json(const bifs::FieldValue& value) {
       value);
 }
 
+// GPAC takes a track's duration from tkhd, in ms truncated (loader_isom.c); a movie without a
+// timescale gives 0.
+MuxSource mux_source_of(const sys::demux::Demuxer& demuxer, const std::string& path) {
+  MuxSource mux;
+  mux.file = std::filesystem::path(path).filename().string();
+  const auto& movie = demuxer.movie();
+  for (const auto& track : movie.tracks) {
+    if (movie.header.timescale == 0) continue;
+    const double seconds = double(track.duration) / movie.header.timescale;
+    mux.track_duration_ms[track.track_id] = seconds * 1000 < 4294967296.0 ? std::uint32_t(seconds * 1000) : 0;
+  }
+  return mux;
+}
+
 int run_scene(const SceneOptions& options) {
   const auto strictness = options.strict ? sys::Strictness::Strict : sys::Strictness::Normal;
   auto demuxer = sys::demux::Demuxer::open_file(options.path, {}, strictness);
@@ -267,6 +281,7 @@ int run_scene(const SceneOptions& options) {
     if (auto iod = demuxer->initial_object_descriptor()) writer.raw(bt_object_descriptor(*iod, 0) + "\n");
     for (auto& [es_id, decoder] : decoders) decoder->set_command_sink(&sink);
   }
+  const MuxSource mux_source = mux_source_of(*demuxer, options.path);
   sys::demux::OdTable od_table;
   sys::demux::AccessUnit unit;
   std::map<std::uint32_t, std::uint32_t> counts;
@@ -295,8 +310,7 @@ int run_scene(const SceneOptions& options) {
       od_table.apply(*resolved);
       if (dump_commands) {
         framer.begin_au(false, std::uint64_t(unit.dts), unit.random_access_point, std::uint16_t(unit.es_id));
-        const std::string mux_file = std::filesystem::path(options.path).filename().string();
-        for (const auto& command : *resolved) writer.raw(bt_od_command(command, writer.indent() + 1, mux_file));
+        for (const auto& command : *resolved) writer.raw(bt_od_command(command, writer.indent() + 1, mux_source));
         framer.end_au();
       }
       continue;
