@@ -125,6 +125,11 @@ void es_descriptor(Lines& out, const od::EsDescriptor& esd, const MuxSource& mux
   out.number("OCRLength", sl.ocr_length);
   out.number("AU_Length", sl.au_length);
   out.close("}");
+  if (esd.language) {
+    out.open("langDescr LanguageDescriptor {");
+    out.line("languageCode " + quoted(esd.language->letters()));
+    out.close("}");
+  }
   // GPAC's importer names the track of media streams only: a scene stream carries none.
   if (!mux.file.empty() && esd.decoder_config.stream_type == kClockReferenceStream) {
     const auto found = mux.track_duration_ms.find(esd.es_id);
@@ -136,6 +141,25 @@ void es_descriptor(Lines& out, const od::EsDescriptor& esd, const MuxSource& mux
     out.line(fmt::format("fileName \"{}#{}\"", mux.file, esd.es_id));
     out.line("streamFormat \"MP4\"");
     out.close("}");
+  }
+  out.close("}");
+}
+
+// As GPAC's full OD dumper writes them (odf_dump.c; its MP4Box build has GPAC_MINIMAL_ODF and
+// prints these through its DefaultDescriptor dumper, unbalanced).
+void oci_descriptor(Lines& out, const od::OciDescriptor& descriptor) {
+  if (const auto* language = std::get_if<od::LanguageDescriptor>(&descriptor)) {
+    out.open("LanguageDescriptor {");
+    out.line("languageCode " + quoted(language->letters()));
+  } else if (const auto* segment = std::get_if<od::SegmentDescriptor>(&descriptor)) {
+    out.open("SegmentDescriptor {");
+    out.line(fmt::format("startTime {:g}", segment->start_time));
+    out.line(fmt::format("duration {:g}", segment->duration));
+    if (!segment->name.empty()) out.line("name " + quoted(segment->name));
+  } else {
+    const auto& raw = std::get<od::RawDescriptor>(descriptor);
+    out.open("DefaultDescriptor {");
+    if (!raw.payload.empty()) out.line("data " + percent_hex(raw.payload));
   }
   out.close("}");
 }
@@ -154,6 +178,11 @@ void descriptor_body(Lines& out, const od::ObjectDescriptor& d, const MuxSource&
   if (!d.es_descriptors.empty()) {
     out.open("esDescr [");
     for (const auto& esd : d.es_descriptors) es_descriptor(out, esd, mux);
+    out.close("]");
+  }
+  if (!d.oci_descriptors.empty()) {
+    out.open("ociDescr [");
+    for (const auto& oci : d.oci_descriptors) oci_descriptor(out, oci);
     out.close("]");
   }
 }

@@ -21,6 +21,26 @@ json raw_list(const std::vector<od::RawDescriptor>& list) {
   return out;
 }
 
+json to_json(const od::LanguageDescriptor& language) {
+  return {{"tag", od::kLanguageDescriptorTag}, {"name", "LanguageDescriptor"}, {"language_code", language.letters()}};
+}
+
+json oci_list(const std::vector<od::OciDescriptor>& list) {
+  json out = json::array();
+  for (const auto& descriptor : list) {
+    if (const auto* language = std::get_if<od::LanguageDescriptor>(&descriptor)) {
+      out.push_back(to_json(*language));
+    } else if (const auto* segment = std::get_if<od::SegmentDescriptor>(&descriptor)) {
+      out.push_back({{"tag", od::kSegmentDescriptorTag}, {"name", "SegmentDescriptor"}, {"start_time", segment->start_time},
+                     {"duration", segment->duration}, {"segment_name", segment->name}});
+    } else {
+      const auto& raw = std::get<od::RawDescriptor>(descriptor);
+      out.push_back({{"tag", raw.tag}, {"name", od::descriptor_tag_name(raw.tag)}, {"hex", hex(raw.payload)}});
+    }
+  }
+  return out;
+}
+
 std::string value_text(const od::InfoField& field) {
   if (const auto* number = std::get_if<std::int64_t>(&field.value)) return std::to_string(*number);
   if (const auto* flag = std::get_if<bool>(&field.value)) return *flag ? "true" : "false";
@@ -94,6 +114,7 @@ json to_json(const od::EsDescriptor& esd) {
            {"ocr_es_id", optional_value(esd.ocr_es_id)},
            {"decoder_config", config},
            {"sl_config", to_json(esd.sl_config)}};
+  if (esd.language) out["language"] = to_json(*esd.language);
   if (!esd.extensions.empty()) out["extensions"] = raw_list(esd.extensions);
   return out;
 }
@@ -112,6 +133,7 @@ json to_json(const od::ObjectDescriptor& d) {
   out["es_descriptors"] = streams;
   if (!d.es_id_incs.empty()) out["es_id_incs"] = d.es_id_incs;
   if (!d.es_id_refs.empty()) out["es_id_refs"] = d.es_id_refs;
+  if (!d.oci_descriptors.empty()) out["oci_descriptors"] = oci_list(d.oci_descriptors);
   if (!d.extensions.empty()) out["extensions"] = raw_list(d.extensions);
   return out;
 }

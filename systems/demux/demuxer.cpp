@@ -119,6 +119,10 @@ od::EsDescriptor rebuild_es_descriptor(const mp4::Movie& movie, const mp4::Track
     esd.depends_on_es_id = std::uint16_t(dpnd->track_ids.front());
   }
   esd.ocr_es_id = resolve_ocr(movie, track, default_clock);
+  if (track.language.size() == 3 && track.language != "und") {
+    const auto letter = [&](int i) { return std::uint32_t(static_cast<unsigned char>(track.language[std::size_t(i)])); };
+    esd.language = od::LanguageDescriptor{(letter(0) << 16) | (letter(1) << 8) | letter(2)};
+  }
   if (esd.sl_config.predefined == 2) {
     od::SlConfig sl = od::SlConfig::from_predefined(0);
     sl.use_access_unit_start = true;

@@ -1,5 +1,7 @@
 #include "systems/od/descriptors.hpp"
 
+#include <bit>
+
 #include <fmt/format.h>
 
 namespace m4f::systems::od {
@@ -133,7 +135,8 @@ class DescriptorParser {
       od.profile_levels = levels;
     }
     while (in.bits_left() >= kMinHeaderBits) {
-      if (od.es_descriptors.size() + od.es_id_incs.size() + od.es_id_refs.size() + od.extensions.size() >=
+      if (od.es_descriptors.size() + od.es_id_incs.size() + od.es_id_refs.size() + od.oci_descriptors.size() +
+              od.extensions.size() >=
           context_.limits().max_descriptors_per_command) {
         return context_.error(Errc::LimitExceeded, in.file_bit_offset(), "too many sub-descriptors");
       }
@@ -153,6 +156,11 @@ class DescriptorParser {
           od.es_id_refs.push_back(std::uint16_t(in.read(16)));
           break;
         default: {
+          if (child.tag >= kFirstOciTag && child.tag <= kLastOciTag) {
+            M4F_TRY_ASSIGN(auto oci, oci_descriptor(in, child));
+            od.oci_descriptors.push_back(std::move(oci));
+            break;
+          }
           M4F_TRY_ASSIGN(auto other, raw(in, child));
           od.extensions.push_back(std::move(other));
         }
@@ -200,6 +208,8 @@ class DescriptorParser {
       } else if (child.tag == kSlConfigDescriptorTag && !have_sl_config) {
         M4F_TRY_ASSIGN(es.sl_config, sl_config(in, child));
         have_sl_config = true;
+      } else if (child.tag == kLanguageDescriptorTag && !es.language) {
+        M4F_TRY_ASSIGN(es.language, language(in, child));
       } else {
         M4F_TRY_ASSIGN(auto other, raw(in, child));
         es.extensions.push_back(std::move(other));
@@ -216,6 +226,48 @@ class DescriptorParser {
     }
     trailing(in, "ES_Descriptor");
     return es;
+  }
+
+  Result<LanguageDescriptor> language(BitReader& in, const DescriptorHeader& header) {
+    if (header.size != 3) return fixed_size_error(header, "LanguageDescriptor", 3);
+    return LanguageDescriptor{std::uint32_t(in.read(24))};
+  }
+
+  Result<SegmentDescriptor> segment(BitReader& reader, const DescriptorHeader& header) {
+    ScopedPath path(context_, "SegmentDescriptor");
+    M4F_TRY_ASSIGN(auto payload, take_payload(reader, header));
+    BitReader& in = payload.reader;
+    SegmentDescriptor descriptor;
+    descriptor.start_time = std::bit_cast<double>(in.read(64));
+    descriptor.duration = std::bit_cast<double>(in.read(64));
+    const std::uint64_t name_offset = in.file_bit_offset();
+    const auto name_length = std::size_t(in.read(8));
+    if (in.failed()) {
+      return context_.error(Errc::Truncated, header.payload_bit_offset,
+                            fmt::format("{} bytes, the fixed fields need 17", header.size));
+    }
+    if (std::uint64_t{name_length} * 8 > in.bits_left()) {
+      return context_.error(Errc::Truncated, name_offset,
+                            fmt::format("segmentName of {} bytes runs past the descriptor, which has {} left",
+                                        name_length, in.bits_left() / 8));
+    }
+    descriptor.name.resize(name_length);
+    in.read_bytes({reinterpret_cast<std::uint8_t*>(descriptor.name.data()), descriptor.name.size()});
+    trailing(in, "SegmentDescriptor");
+    return descriptor;
+  }
+
+  Result<OciDescriptor> oci_descriptor(BitReader& in, const DescriptorHeader& header) {
+    if (header.tag == kLanguageDescriptorTag) {
+      M4F_TRY_ASSIGN(auto descriptor, language(in, header));
+      return OciDescriptor(descriptor);
+    }
+    if (header.tag == kSegmentDescriptorTag) {
+      M4F_TRY_ASSIGN(auto descriptor, segment(in, header));
+      return OciDescriptor(std::move(descriptor));
+    }
+    M4F_TRY_ASSIGN(auto other, raw(in, header));
+    return OciDescriptor(std::move(other));
   }
 
   Result<DecoderConfig> decoder_config(BitReader& reader, const DescriptorHeader& header) {
@@ -319,6 +371,25 @@ void write_raw(BitWriter& writer, const RawDescriptor& descriptor) {
   writer.write_bytes(descriptor.payload);
 }
 
+void write_language(BitWriter& writer, const LanguageDescriptor& descriptor) {
+  write_descriptor_header(writer, kLanguageDescriptorTag, 3);
+  writer.write(descriptor.code, 24);
+}
+
+void write_oci(BitWriter& writer, const OciDescriptor& descriptor) {
+  if (const auto* language = std::get_if<LanguageDescriptor>(&descriptor)) {
+    write_language(writer, *language);
+  } else if (const auto* segment = std::get_if<SegmentDescriptor>(&descriptor)) {
+    BitWriter body;
+    body.write(std::bit_cast<std::uint64_t>(segment->start_time), 64);
+    body.write(std::bit_cast<std::uint64_t>(segment->duration), 64);
+    write_url(body, segment->name);  // the same length-prefixed form
+    writer.write_bytes(with_header(kSegmentDescriptorTag, body));
+  } else {
+    write_raw(writer, std::get<RawDescriptor>(descriptor));
+  }
+}
+
 }  // namespace
 
 std::optional<SlLengthProblem> sl_length_problem(const SlConfig& config) {
@@ -345,6 +416,16 @@ bool DecoderConfig::operator==(const DecoderConfig& other) const {
          extensions == other.extensions;
 }
 
+std::string LanguageDescriptor::letters() const {
+  std::string text;
+  for (int shift : {16, 8, 0}) {
+    const char c = char((code >> shift) & 0xFF);
+    if (c == '\0') break;
+    text += c;
+  }
+  return text;
+}
+
 const char* descriptor_tag_name(std::uint8_t tag) {
   switch (tag) {
     case 0x01: return "ObjectDescriptor";
@@ -368,6 +449,7 @@ const char* descriptor_tag_name(std::uint8_t tag) {
     case 0x13: return "ExtendedProfileLevelDescriptor";
     case 0x14: return "ProfileLevelIndicationIndexDescriptor";
     case 0x43: return "LanguageDescriptor";
+    case 0x4B: return "SegmentDescriptor";
     case 0x60: return "IPMP_ToolsListDescriptor";
     case 0x61: return "IPMP_Tool";
     default: break;
@@ -514,6 +596,7 @@ void write_es_descriptor(BitWriter& writer, const EsDescriptor& es) {
   for (const auto& extension : dc.extensions) write_raw(config, extension);
   body.write_bytes(with_header(kDecoderConfigDescriptorTag, config));
   write_sl_config(body, es.sl_config);
+  if (es.language) write_language(body, *es.language);
   for (const auto& extension : es.extensions) write_raw(body, extension);
   writer.write_bytes(with_header(kEsDescriptorTag, body));
 }
@@ -547,6 +630,7 @@ void write_object_descriptor(BitWriter& writer, const ObjectDescriptor& od) {
     write_descriptor_header(body, kEsIdRefTag, 2);
     body.write(ref, 16);
   }
+  for (const auto& oci : od.oci_descriptors) write_oci(body, oci);
   for (const auto& extension : od.extensions) write_raw(body, extension);
   writer.write_bytes(with_header(od.tag, body));
 }

@@ -7,6 +7,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "systems/core/bit_reader.hpp"
@@ -31,6 +32,10 @@ enum Tag : std::uint8_t {
   kMp4IodTag = 0x10,
   kMp4OdTag = 0x11,
   kProfileLevelIndicationIndexTag = 0x14,
+  kLanguageDescriptorTag = 0x43,
+  kSegmentDescriptorTag = 0x4B,
+  kFirstOciTag = 0x40,
+  kLastOciTag = 0x5F,
 };
 
 const char* descriptor_tag_name(std::uint8_t tag);
@@ -41,6 +46,27 @@ struct RawDescriptor {
   std::vector<std::uint8_t> payload;
   bool operator==(const RawDescriptor&) const = default;
 };
+
+// LanguageDescriptor, an OCI descriptor (14496-1 §7.2.6, OCI descriptors; tag 0x43 of Table 1):
+// languageCode : 24, three ISO 639-2 letters [medium: GPAC's odf_code.c gf_odf_read_lang].
+struct LanguageDescriptor {
+  std::uint32_t code = 0;
+  std::string letters() const;  // the three bytes as text, up to the first NUL
+  bool operator==(const LanguageDescriptor&) const = default;
+};
+
+// SegmentDescriptor, an OCI descriptor (14496-1 §7.2.6, OCI descriptors; tag 0x4B of Table 1), the
+// segments MediaControl plays: startTime, duration : double(64) seconds; segmentNameLength : 8;
+// segmentName [medium: GPAC's odf_code.c gf_odf_read_segment].
+struct SegmentDescriptor {
+  double start_time = 0;
+  double duration = 0;
+  std::string name;
+  bool operator==(const SegmentDescriptor&) const = default;
+};
+
+// The OCI descriptors of an OD (tags 0x40-0x5F); those not decoded stay raw.
+using OciDescriptor = std::variant<LanguageDescriptor, SegmentDescriptor, RawDescriptor>;
 
 // 14496-1 §7.3.2.3; predefined tables of systems.md §2.5.
 struct SlConfig {
@@ -95,7 +121,8 @@ struct EsDescriptor {
   std::optional<std::uint16_t> ocr_es_id;
   DecoderConfig decoder_config;
   SlConfig sl_config;
-  std::vector<RawDescriptor> extensions;  // IPI, IPMP pointers, language, QoS, registration…
+  std::optional<LanguageDescriptor> language;  // the first one; a second stays in `extensions`
+  std::vector<RawDescriptor> extensions;  // IPI, IPMP pointers, QoS, registration…
   bool operator==(const EsDescriptor&) const = default;
 };
 
@@ -120,6 +147,7 @@ struct ObjectDescriptor {
   std::vector<EsDescriptor> es_descriptors;
   std::vector<std::uint32_t> es_id_incs;
   std::vector<std::uint16_t> es_id_refs;
+  std::vector<OciDescriptor> oci_descriptors;
   std::vector<RawDescriptor> extensions;
   bool operator==(const ObjectDescriptor&) const = default;
 

@@ -426,6 +426,18 @@ CORRUPT_FILE_TEST(OdEsDescriptorWithoutDecoderConfig, "od-es-descriptor-without-
                {Errc::Invalid, 42, "command[0]/ES_DescriptorUpdate/ES_Descriptor", "no DecoderConfigDescriptor"});
 }
 
+CORRUPT_FILE_TEST(OdSegmentNamePastDescriptor, "od-segment-name-past-descriptor.od") {
+  expect_error(od_error(this_file()), this_file(),
+               {Errc::Truncated, at_byte(24), "command[0]/ObjectDescriptorUpdate/ObjectDescriptor/SegmentDescriptor",
+                "segmentName of 9 bytes runs past the descriptor, which has 2 left"});
+}
+
+CORRUPT_FILE_TEST(OdLanguageDescriptorOfTwoBytes, "od-language-descriptor-of-two-bytes.od") {
+  expect_error(od_error(this_file()), this_file(),
+               {Errc::Invalid, at_byte(8), "command[0]/ObjectDescriptorUpdate/ObjectDescriptor/LanguageDescriptor",
+                "size is 2, the syntax has 3 bytes"});
+}
+
 CORRUPT_FILE_TEST(OdSlTimestampLengthOver64, "od-sl-timestamp-length-over-64.od") {
   // timeStampLength is the SLConfig payload's 11th byte: byte 42.
   expect_error(od_error(this_file()), this_file(),

@@ -466,6 +466,16 @@ def od_files():
     au = desc(0x03, body)
     write("od-es-descriptor-without-decoder-config.od", au, "ES_Descriptor payload at bit 42 (byte 5, bit 2)")
 
+    # An ObjectDescriptorUpdate whose OD has a SegmentDescriptor (OCI) naming 9 bytes and holding 2.
+    segment = desc(0x4B, struct.pack(">dd", 3.0, 3.0) + u8(9) + b"re")
+    au = desc(0x01, desc(0x01, od10 + segment))
+    name_at = len(au) - 3
+    write("od-segment-name-past-descriptor.od", au, f"segmentNameLength at byte {name_at}")
+
+    # A LanguageDescriptor (OCI) of 2 bytes in an OD; the syntax has 3.
+    au = desc(0x01, desc(0x01, od10 + desc(0x43, b"en")))
+    write("od-language-descriptor-of-two-bytes.od", au, f"LanguageDescriptor payload at byte {len(au) - 2}")
+
     # SLConfigDescriptor (custom) with timeStampLength 65.
     sl = (u8(0) + u8(0b11100100) + u32(1000) + u32(0) + u8(65) + u8(0) + u8(0) + u8(0) +
           ((0 << 12) | (0 << 7) | (0 << 2) | 3).to_bytes(2, "big"))

@@ -129,7 +129,8 @@ TEST(Descriptors, EsDescriptorOptionalFieldsRoundTrip) {
   esd.sl_config.time_scale = 25;
   esd.sl_config.access_unit_duration = 1;
   esd.sl_config.composition_unit_duration = 1;
-  esd.extensions.push_back(RawDescriptor{0x43, {'e', 'n', 'g'}});
+  esd.language = LanguageDescriptor{0x656E67};  // "eng"
+  esd.extensions.push_back(RawDescriptor{0x0D, {'G', 'P', 'A', 'C'}});
   const auto bytes = encode_es_descriptor(esd);
   ParseContext context;
   auto decoded = parse_es_descriptor(bytes, context);
@@ -213,6 +214,74 @@ TEST(DecoderSpecificInfo, UnknownStreamsAreLeftForHex) {
   auto info = decode_decoder_specific_info(0x04, 0x21, bytes, context);
   ASSERT_TRUE(info);
   EXPECT_FALSE(info->has_value());
+}
+
+TEST(Descriptors, OciDescriptorsOfAnObjectDescriptor) {
+  // OD 10; SegmentDescriptor 3 s + 3 s "green"; LanguageDescriptor "fre"; an OCI tag (0x41,
+  // KeyWordDescriptor) kept raw.
+  const std::vector<std::uint8_t> od = {0x01, 0x23, 0x02, 0x9F,
+                                        0x4B, 0x16, 0x40, 0x08, 0, 0, 0, 0, 0, 0, 0x40, 0x08, 0, 0, 0, 0, 0, 0,
+                                        0x05, 'g', 'r', 'e', 'e', 'n',
+                                        0x43, 0x03, 'f', 'r', 'e',
+                                        0x41, 0x02, 0xAA, 0xBB};
+  ParseContext context;
+  auto decoded = parse_object_descriptor(od, context);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  ASSERT_EQ(decoded->oci_descriptors.size(), 3u);
+  const auto* segment = std::get_if<SegmentDescriptor>(&decoded->oci_descriptors[0]);
+  ASSERT_NE(segment, nullptr);
+  EXPECT_EQ(segment->start_time, 3.0);
+  EXPECT_EQ(segment->duration, 3.0);
+  EXPECT_EQ(segment->name, "green");
+  const auto* language = std::get_if<LanguageDescriptor>(&decoded->oci_descriptors[1]);
+  ASSERT_NE(language, nullptr);
+  EXPECT_EQ(language->letters(), "fre");
+  const auto* raw = std::get_if<RawDescriptor>(&decoded->oci_descriptors[2]);
+  ASSERT_NE(raw, nullptr);
+  EXPECT_EQ(raw->tag, 0x41);
+  EXPECT_TRUE(decoded->extensions.empty());
+  EXPECT_EQ(encode_object_descriptor(*decoded), od);
+}
+
+TEST(Descriptors, LanguageDescriptorOfAnEsDescriptor) {
+  std::vector<std::uint8_t> esd = kSceneEsd;
+  esd.insert(esd.end(), {0x43, 0x03, 'e', 'n', 'g'});
+  esd[1] = std::uint8_t(esd.size() - 2);
+  ParseContext context;
+  auto decoded = parse_es_descriptor(esd, context);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  ASSERT_TRUE(decoded->language);
+  EXPECT_EQ(decoded->language->code, 0x656E67u);
+  EXPECT_TRUE(decoded->extensions.empty());
+  EXPECT_EQ(encode_es_descriptor(*decoded), esd);
+}
+
+TEST(Descriptors, BadOciDescriptorsAreErrorsAtTheirByte) {
+  ParseContext context;
+  // LanguageDescriptor of 2 bytes (at byte 4, payload at byte 6).
+  const std::vector<std::uint8_t> short_language = {0x01, 0x06, 0x02, 0x9F, 0x43, 0x02, 'e', 'n'};
+  auto language = parse_object_descriptor(short_language, context);
+  ASSERT_FALSE(language);
+  EXPECT_EQ(language.error().code, Errc::Invalid);
+  EXPECT_EQ(language.error().bit_offset, 6u * 8);
+
+  // SegmentDescriptor of 10 bytes: its fixed fields need 17.
+  std::vector<std::uint8_t> short_segment = {0x01, 0x0E, 0x02, 0x9F, 0x4B, 0x0A};
+  short_segment.resize(short_segment.size() + 10, 0);
+  auto fixed = parse_object_descriptor(short_segment, context);
+  ASSERT_FALSE(fixed);
+  EXPECT_EQ(fixed.error().code, Errc::Truncated);
+  EXPECT_EQ(fixed.error().bit_offset, 6u * 8);
+  EXPECT_EQ(fixed.error().context, "ObjectDescriptor/SegmentDescriptor");
+
+  // SegmentDescriptor whose name says 9 bytes and has 2 (the length byte at byte 22).
+  std::vector<std::uint8_t> long_name = {0x01, 0x17, 0x02, 0x9F, 0x4B, 0x13};
+  long_name.resize(long_name.size() + 16, 0);
+  long_name.insert(long_name.end(), {0x09, 'r', 'e'});
+  auto name = parse_object_descriptor(long_name, context);
+  ASSERT_FALSE(name);
+  EXPECT_EQ(name.error().code, Errc::Truncated);
+  EXPECT_EQ(name.error().bit_offset, 22u * 8);
 }
 
 TEST(UiConfig, KeySensorHasOnlyItsDeviceName) {
