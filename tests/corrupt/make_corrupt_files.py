@@ -415,6 +415,14 @@ def mp4_files():
     dsi_at = esds.fields_offset() + 2 + 3 + 2 + 13 + 2
     write("mp4-bifsconfig-truncated-in-esds.mp4", data, f"DSI (1 byte) at byte {dsi_at}")
 
+    # An InputSensor (Interaction, streamType 0x0A) track whose UIConfig names a deviceName of 9
+    # bytes and holds 3 of them.
+    m = Movie([Track(1, [b"\xC0\x01"]), Track(2, [b"\x00"], esd=es_descriptor(es_id=2, stream_type=0x0A, oti=0, dsi=b"\x09Key"))])
+    data = m.build()
+    esds = m.traks[1].child("mdia").child("minf").child("stbl").child("stsd").child("mp4s").child("esds")
+    dsi_at = esds.fields_offset() + 2 + 3 + 2 + 13 + 2
+    write("mp4-uiconfig-device-name-past-dsi.mp4", data, f"UIConfig (4 bytes) at byte {dsi_at}")
+
 
 def od_track_files():
     # An OD track whose ObjectDescriptorUpdate names ES_ID_Ref 5; its mpod lists one track.
@@ -458,6 +466,16 @@ def od_files():
     au = desc(0x03, body)
     write("od-es-descriptor-without-decoder-config.od", au, "ES_Descriptor payload at bit 42 (byte 5, bit 2)")
 
+    # An ObjectDescriptorUpdate whose OD has a SegmentDescriptor (OCI) naming 9 bytes and holding 2.
+    segment = desc(0x4B, struct.pack(">dd", 3.0, 3.0) + u8(9) + b"re")
+    au = desc(0x01, desc(0x01, od10 + segment))
+    name_at = len(au) - 3
+    write("od-segment-name-past-descriptor.od", au, f"segmentNameLength at byte {name_at}")
+
+    # A LanguageDescriptor (OCI) of 2 bytes in an OD; the syntax has 3.
+    au = desc(0x01, desc(0x01, od10 + desc(0x43, b"en")))
+    write("od-language-descriptor-of-two-bytes.od", au, f"LanguageDescriptor payload at byte {len(au) - 2}")
+
     # SLConfigDescriptor (custom) with timeStampLength 65.
     sl = (u8(0) + u8(0b11100100) + u32(1000) + u32(0) + u8(65) + u8(0) + u8(0) + u8(0) +
           ((0 << 12) | (0 << 7) | (0 << 2) | 3).to_bytes(2, "big"))
@@ -484,6 +502,9 @@ def od_files():
 def dsi_and_sl_files():
     # BIFSConfig with hasSize set in both layouts but only 3 bytes: too short for either.
     write("bifsconfig-truncated.bin", b"\x00\x28\x50", "3 bytes; v1 needs 6, v2 needs 7")
+
+    # A StringSensor UIConfig with its termChar and no delChar.
+    write("uiconfig-string-sensor-without-del-char.bin", b"\x0cStringSensor\x0d", "termChar at byte 13, the last")
 
     # SL packet header under the config stated in corrupt_inputs_test.cpp (AU start/end, RAP,
     # 8-bit AU_seqNum, timestamps of 32 bits): DTS and CTS flags set, 3 bytes given.
