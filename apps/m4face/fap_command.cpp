@@ -516,7 +516,7 @@ sys::Result<std::vector<std::string>> write_sweep(const SweepOptions& o, const s
     written.push_back((dir / name).string());
     return {};
   };
-  std::string quant_csv = "sequence,fap_quant,frames,seconds,packet_bits,kbps,psnr_db,n_fap,floored\n";
+  std::string quant_csv = "sequence,fap_quant,frames,seconds,packet_bits,kbps,plane_kbps,psnr_db,n_fap,floored\n";
   std::string rate_csv = "sequence,source_fps,coding_fps,symmetry,frames_coded,packet_bits,kbps,saving_vs_full_rate_pct,saving_vs_no_symmetry_pct,psnr_db\n";
   std::string time_csv = "sequence,coding_fps,symmetry,window_start_s,kbps\n";
   std::vector<ChartSeries> quant_series, psnr_series, rate_series;
@@ -525,8 +525,9 @@ sys::Result<std::vector<std::string>> write_sweep(const SweepOptions& o, const s
     ChartSeries by_q{s.name, {}}, by_rate{s.name, {}};
     for (const SweepRun& run : s.quant) {
       const auto& r = run.result;
-      quant_csv += fmt::format("{},{},{},{:.4f},{},{:.4f},{},{},{}\n", s.name, run.q, r.stats.frames_in, r.seconds, r.stats.packet_bits,
-                               r.bitrate_bps / 1000, db_text(r.psnr.db), r.psnr.fap_count(), r.psnr.floored ? 1 : 0);
+      quant_csv += fmt::format("{},{},{},{:.4f},{},{:.4f},{:.4f},{},{},{}\n", s.name, run.q, r.stats.frames_in, r.seconds, r.stats.packet_bits,
+                               r.bitrate_bps / 1000, double(r.stats.plane_bits) / r.seconds / 1000, db_text(r.psnr.db), r.psnr.fap_count(),
+                               r.psnr.floored ? 1 : 0);
       by_q.points.emplace_back(run.q, r.bitrate_bps / 1000);
       by_rate.points.emplace_back(r.bitrate_bps / 1000, r.psnr.db);
     }
