@@ -33,6 +33,7 @@ build: deps
 demo: build
 	$(M4FACE) info $(BUILD)/samples/face_demo.mp4
 	$(M4FACE) scene $(BUILD)/samples/face_demo.mp4
+	$(M4FACE) fap decode $(BUILD)/samples/face_demo.mp4 -o $(BUILD)/samples/face_demo.fap
 
 test: build
 	ctest --preset release -j $(JOBS)

@@ -1,9 +1,13 @@
 #include "apps/sample/sample_file.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "systems/core/fourcc.hpp"
 #include "systems/mp4/mp4_writer.hpp"
 #include "systems/od/bifs_config.hpp"
 #include "systems/od/commands.hpp"
+#include "visual/fba/fba_encoder.hpp"
 
 namespace m4f::sample {
 
@@ -15,9 +19,24 @@ const std::vector<std::uint8_t> kFaceSceneBifsConfig = {0x08, 0x20};
 
 namespace {
 
-// VisualObjectSequence (Simple Facial Animation L2) and VisualObject of type FBA (0100) with
-// next_start_code stuffing: fba-bitstream.md §2 [high].
-const std::vector<std::uint8_t> kFbaDecoderConfig = {0x00, 0x00, 0x01, 0xB0, 0x62, 0x00, 0x00, 0x01, 0xB5, 0x23};
+// A face that talks and blinks: the jaw, the lips (left equal to right, as the symmetry tool
+// likes) and the eyelids, 25 frames a second.
+visual::FapFrame talking_frame(unsigned index) {
+  const double t = index / 25.0;
+  const double speech = std::sin(2 * 3.14159265 * 3 * t);
+  const auto units = [](double v) { return std::int32_t(std::lround(v)); };
+  visual::FapFrame frame;
+  frame.number = index;
+  frame.set_value(3, units(400 * std::max(0.0, speech)));    // open_jaw
+  frame.set_value(4, units(-60 * std::max(0.0, speech)));    // lower_t_midlip
+  frame.set_value(5, units(-150 * std::max(0.0, speech)));   // raise_b_midlip
+  frame.set_value(6, units(40 * std::sin(2 * 3.14159265 * 0.5 * t)));  // stretch_l_cornerlip
+  frame.set_value(7, frame.value(6));
+  const double blink = index % 75 < 4 ? 1.0 : 0.0;
+  frame.set_value(19, units(1024 * blink));  // close_t_l_eyelid
+  frame.set_value(20, frame.value(19));
+  return frame;
+}
 
 od::EsDescriptor stream(std::uint8_t stream_type, std::uint8_t oti, std::vector<std::uint8_t> dsi) {
   od::EsDescriptor esd;
@@ -48,12 +67,13 @@ systems::Result<void> write_sample_file(const std::string& path, const SampleFil
   if (options.with_visual_track) objects.references.push_back({systems::fourcc("mpod"), {3}});
   const std::size_t od_track = writer.add_track(std::move(objects));
 
+  M4F_TRY_ASSIGN(auto encoder, visual::fba::FbaEncoder::create(visual::fba::FbaEncoderOptions{}));
   std::size_t visual_track = 0;
   if (options.with_visual_track) {
     mp4::TrackConfig visual;
     visual.track_id = 3;
     visual.timescale = 25;
-    visual.esd = stream(0x04, 0x20, kFbaDecoderConfig);
+    visual.esd = stream(0x04, 0x20, encoder.decoder_specific_info());
     visual.references.push_back({systems::fourcc("sync"), {1}});
     visual_track = writer.add_track(std::move(visual));
   }
@@ -72,12 +92,17 @@ systems::Result<void> write_sample_file(const std::string& path, const SampleFil
     M4F_TRY(writer.write_sample(od_track, od::encode_od_commands(execute), 1000, false));
   }
 
-  // Placeholder planes (a plane start code and a counter) until the FBA encoder exists: the
-  // systems layer only carries them.
+  // The FBA stream of a talking face, one plane per AU (decision F16).
+  std::vector<visual::fba::FbaPacket> packets;
   for (unsigned i = 0; options.with_visual_track && i < options.visual_samples; ++i) {
-    const std::vector<std::uint8_t> plane = {0x00, 0x00, 0x01, 0xBB, std::uint8_t(i >> 8), std::uint8_t(i)};
-    M4F_TRY(writer.write_sample(visual_track, plane, 1, i % 25 == 0));
+    M4F_TRY_ASSIGN(auto coded, encoder.encode(talking_frame(i)));
+    packets.insert(packets.end(), coded.begin(), coded.end());
   }
+  if (options.with_visual_track) {
+    M4F_TRY_ASSIGN(auto rest, encoder.finish());
+    packets.insert(packets.end(), rest.begin(), rest.end());
+  }
+  for (const auto& packet : packets) M4F_TRY(writer.write_sample(visual_track, packet.bytes, 1, packet.intra));
   return writer.finish();
 }
 

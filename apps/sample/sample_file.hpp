@@ -18,7 +18,7 @@ extern const std::vector<std::uint8_t> kFaceSceneBifsConfig;
 struct SampleFileOptions {
   unsigned extra_samples = 0;   // OD-track padding samples after the first, one per second
   bool with_visual_track = true;  // a third track (mp4v, OTI 0x20) referenced by the OD
-  unsigned visual_samples = 50;
+  unsigned visual_samples = 50;  // FBA planes of a talking face, at 25 Hz
 };
 
 // Writes an MP4 with an IOD, a BIFS track (ES 1), an OD track (ES 2) whose first AU is an

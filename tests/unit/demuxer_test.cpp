@@ -104,9 +104,9 @@ TEST_F(DemuxerTest, OdReferencesResolveToTrackDescriptors) {
   EXPECT_DOUBLE_EQ(report->od_access_units[3].dts_s, 3.0);
   const StreamReport& visual = report->streams[2];
   EXPECT_EQ(visual.sample_count, 50u);
-  EXPECT_EQ(visual.total_bytes, 300u);
+  EXPECT_EQ(visual.total_bytes, 554u);  // the FBA planes of the talking face
   EXPECT_DOUBLE_EQ(visual.duration_s, 2.0);
-  EXPECT_DOUBLE_EQ(visual.bitrate_bps, 1200.0);
+  EXPECT_DOUBLE_EQ(visual.bitrate_bps, 2216.0);
   ASSERT_TRUE(visual.decoded_info);
   EXPECT_EQ(visual.decoded_info->kind, "VisualConfig");
   ASSERT_TRUE(report->streams[0].decoded_info);

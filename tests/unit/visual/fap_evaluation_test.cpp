@@ -9,6 +9,7 @@
 
 #include <unistd.h>
 
+#include "apps/sample/sample_file.hpp"
 #include "systems/mp4/mp4_writer.hpp"
 #include "visual/fba/fap_evaluation.hpp"
 #include "visual/fba/fba_decoder.hpp"
@@ -287,6 +288,25 @@ TEST(FbaFileReader, RawAndMp4GiveTheSameFrames) {
   EXPECT_NE(missing.error().message.find("no stream with ES_ID 9"), std::string::npos);
   auto raw_with_id = FbaFileReader::open_file(raw.path(), {}, 2u);
   EXPECT_FALSE(raw_with_id);
+}
+
+TEST(FbaFileReader, TheBundledSampleTalksAndBlinks) {
+  TempFile file("sample.mp4");
+  ASSERT_TRUE(sample::write_sample_file(file.path()));
+  auto reader = FbaFileReader::open_file(file.path());
+  ASSERT_TRUE(reader) << reader.error().describe();
+  EXPECT_EQ(reader->es_id(), 3u);
+  const auto frames = read_all(*reader);
+  ASSERT_EQ(frames.size(), 50u);
+  int open_mouth = 0, closed_eyes = 0;
+  for (const auto& frame : frames) {
+    open_mouth += frame.faps.value(3) > 200 ? 1 : 0;
+    closed_eyes += frame.faps.value(19) > 1000 ? 1 : 0;
+    EXPECT_EQ(frame.faps.value(6), frame.faps.value(7));
+  }
+  EXPECT_GT(open_mouth, 10);
+  EXPECT_EQ(closed_eyes, 4);
+  EXPECT_DOUBLE_EQ(frames[25].time, 1.0);
 }
 
 TEST(FbaFileReader, AFileThatIsNeither) {
