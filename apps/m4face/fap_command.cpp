@@ -33,6 +33,7 @@ struct CodingFlags {
   unsigned intra_period = 25;
   bool symmetry = false;
   bool clamp = false;
+  std::string plane_start_codes = "every";
 };
 
 void add_coding_flags(CLI::App& app, CodingFlags& flags) {
@@ -46,6 +47,9 @@ void add_coding_flags(CLI::App& app, CodingFlags& flags) {
       ->capture_default_str();
   app.add_flag("--symmetry", flags.symmetry, "left/right symmetry tool: send only the left FAP when left equals right");
   app.add_flag("--clamp", flags.clamp, "clamp values the widest alphabet cannot hold instead of stopping");
+  app.add_option("--plane-start-codes", flags.plane_start_codes, "every plane, or intra planes only (saves 32 bits an inter plane)")
+      ->check(CLI::IsMember({"every", "intra"}))
+      ->capture_default_str();
 }
 
 fba::FbaEncoderOptions encoder_options(const CodingFlags& flags, double source_rate) {
@@ -56,6 +60,7 @@ fba::FbaEncoderOptions encoder_options(const CodingFlags& flags, double source_r
   if (flags.fps && std::abs(*flags.fps - source_rate) > 1e-9) options.coding_frame_rate = flags.fps;
   options.left_right_symmetry = flags.symmetry;
   options.clamp = flags.clamp;
+  options.start_code_every_plane = flags.plane_start_codes == "every";
   return options;
 }
 
@@ -65,7 +70,8 @@ json coding_json(const fba::FbaEncoderOptions& options) {
           {"source_frame_rate", options.source_frame_rate},
           {"coding_frame_rate", options.coding_frame_rate.value_or(options.source_frame_rate)},
           {"symmetry", options.left_right_symmetry},
-          {"clamp", options.clamp}};
+          {"clamp", options.clamp},
+          {"plane_start_codes", options.start_code_every_plane ? "every" : "intra"}};
 }
 
 int fail(const char* command, const sys::Error& error, const std::string& file = {}) {
@@ -120,6 +126,8 @@ class PacketSink {
   virtual ~PacketSink() = default;
   virtual sys::Result<void> write(const fba::FbaPacket& packet) = 0;
   virtual sys::Result<void> finish(std::uint64_t frames_in) = 0;
+  // The stream's bytes as stored: a raw file's size, or the sum of the MP4 track's AUs.
+  virtual std::uint64_t bytes_written() const = 0;
 };
 
 class RawSink final : public PacketSink {
@@ -127,35 +135,34 @@ class RawSink final : public PacketSink {
   static sys::Result<std::unique_ptr<RawSink>> create(const std::string& path, const fba::FbaEncoder& encoder) {
     std::FILE* file = path == "-" ? stdout : std::fopen(path.c_str(), "wb");
     if (file == nullptr) return sys::make_error(sys::Errc::Io, fmt::format("cannot create {}", path));
-    auto sink = std::unique_ptr<RawSink>(new RawSink(file, path));
-    M4F_TRY(sink->put(encoder.raw_header()));
-    return sink;
+    return std::unique_ptr<RawSink>(new RawSink(file, path, encoder));
   }
   ~RawSink() override {
     if (file_ != nullptr && file_ != stdout) std::fclose(file_);
   }
-  sys::Result<void> write(const fba::FbaPacket& packet) override { return put(packet.bytes); }
+  sys::Result<void> write(const fba::FbaPacket& packet) override { return put(writer_.append(packet)); }
   sys::Result<void> finish(std::uint64_t) override {
-    M4F_TRY(put(fba::FbaEncoder::raw_trailer()));
+    M4F_TRY(put(writer_.finish()));
     const bool flushed = std::fflush(file_) == 0;
-    if (file_ != stdout && std::fclose(file_) != 0) {
-      file_ = nullptr;
-      return sys::make_error(sys::Errc::Io, fmt::format("cannot finish {}", path_));
-    }
+    const bool closed = file_ == stdout || std::fclose(file_) == 0;
     file_ = nullptr;
-    if (!flushed) return sys::make_error(sys::Errc::Io, fmt::format("cannot finish {}", path_));
+    if (!flushed || !closed) return sys::make_error(sys::Errc::Io, fmt::format("cannot finish {}", path_));
     return {};
   }
+  std::uint64_t bytes_written() const override { return written_; }
 
  private:
-  RawSink(std::FILE* file, std::string path) : file_(file), path_(std::move(path)) {}
+  RawSink(std::FILE* file, std::string path, const fba::FbaEncoder& encoder) : file_(file), path_(std::move(path)), writer_(encoder) {}
   sys::Result<void> put(const std::vector<std::uint8_t>& bytes) {
     if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
       return sys::make_error(sys::Errc::Io, fmt::format("cannot write {}", path_));
+    written_ += bytes.size();
     return {};
   }
   std::FILE* file_;
   std::string path_;
+  fba::FbaRawWriter writer_;
+  std::uint64_t written_ = 0;
 };
 
 // An mp4v track (stream type 4, OTI 0x20) whose DecoderSpecificInfo holds the FBA object headers
@@ -185,18 +192,21 @@ class Mp4Sink final : public PacketSink {
     if (held_) M4F_TRY(put(*held_, frames_in));
     return writer_.finish();
   }
+  std::uint64_t bytes_written() const override { return written_; }
 
  private:
   Mp4Sink(sys::mp4::Mp4Writer writer, std::uint32_t frame_ticks) : writer_(std::move(writer)), frame_ticks_(frame_ticks) {}
   sys::Result<void> put(const fba::FbaPacket& packet, std::uint64_t next_frame) {
     const std::uint64_t ticks = (next_frame - packet.frame_index) * frame_ticks_;
     if (ticks > 0xFFFFFFFFu) return sys::make_error(sys::Errc::LimitExceeded, "a sample lasts longer than stts can say");
+    written_ += packet.bytes.size();
     return writer_.write_sample(track_, packet.bytes, std::uint32_t(ticks), packet.intra);
   }
   sys::mp4::Mp4Writer writer_;
   std::uint32_t frame_ticks_;
   std::size_t track_ = 0;
   std::optional<fba::FbaPacket> held_;
+  std::uint64_t written_ = 0;
 };
 
 bool is_mp4_name(const std::string& path) {
@@ -255,7 +265,8 @@ int run_encode(const EncodeOptions& o) {
 
   const fba::FbaEncoderStats& stats = encoder->stats();
   const double seconds = double(stats.frames_in) / options.source_frame_rate;
-  const double rate = seconds > 0 ? double(stats.packet_bits) / seconds : 0;
+  const std::uint64_t stream_bits = sink->bytes_written() * 8;
+  const double rate = seconds > 0 ? double(stream_bits) / seconds : 0;
   if (o.json) {
     std::cout << json{{"schema", "m4face-fap-encode/1"},
                       {"input", o.input},
@@ -267,6 +278,7 @@ int run_encode(const EncodeOptions& o) {
                       {"intra_planes", stats.intra_planes},
                       {"inter_planes", stats.inter_planes},
                       {"seconds", seconds},
+                      {"stream_bits", stream_bits},
                       {"packet_bits", stats.packet_bits},
                       {"plane_bits", stats.plane_bits},
                       {"header_bits", encoder->decoder_specific_info().size() * 8},
@@ -279,7 +291,7 @@ int run_encode(const EncodeOptions& o) {
   std::fprintf(stderr, "m4face fap encode: %s: %llu frames (%llu coded, %llu skipped; %llu intra planes), %.2f s, %llu bits, %s kbit/s",
                o.output.c_str(), (unsigned long long)stats.frames_in, (unsigned long long)stats.frames_coded,
                (unsigned long long)stats.frames_skipped, (unsigned long long)stats.intra_planes, seconds,
-               (unsigned long long)stats.packet_bits, kbps(rate).c_str());
+               (unsigned long long)stream_bits, kbps(rate).c_str());
   if (options.clamp) std::fprintf(stderr, "; %llu values clamped", (unsigned long long)stats.clamped_values);
   std::fprintf(stderr, "\n");
   return 0;
@@ -462,6 +474,7 @@ struct SweepOptions {
   std::vector<double> rates;  // empty: the file's rate divided by 1, 2, 3 and 4
   unsigned intra_period = 25;
   bool clamp = false;
+  std::string plane_start_codes = "every";
   bool json = false;
 };
 
@@ -608,6 +621,7 @@ int run_sweep(const SweepOptions& o) {
     CodingFlags flags;
     flags.intra_period = o.intra_period;
     flags.clamp = o.clamp;
+    flags.plane_start_codes = o.plane_start_codes;
     for (unsigned q = 1; q <= o.q_max; ++q) {
       flags.q = q;
       auto result = evaluate_file(s.file, encoder_options(flags, s.frame_rate));
@@ -706,6 +720,9 @@ Runner add_fap_command(CLI::App& app) {
       ->check(CLI::Range(1u, 1024u))
       ->capture_default_str();
   sweep_app->add_flag("--clamp", sweep->clamp, "clamp values the widest alphabet cannot hold");
+  sweep_app->add_option("--plane-start-codes", sweep->plane_start_codes, "every plane, or intra planes only")
+      ->check(CLI::IsMember({"every", "intra"}))
+      ->capture_default_str();
   sweep_app->add_flag("--json", sweep->json, "print the results as JSON");
 
   return [=] {

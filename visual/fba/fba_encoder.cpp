@@ -35,6 +35,14 @@ std::optional<int> minmax_value(int need, unsigned fap_quant) {
 
 void write_start_code(BitWriter& out, std::uint8_t code) { out.write(0x00000100u | code, 32); }
 
+void append_bits(BitWriter& out, std::span<const std::uint8_t> bytes, std::uint64_t bit_count) {
+  for (std::size_t i = 0; bit_count > 0; ++i) {
+    const auto take = unsigned(std::min<std::uint64_t>(8, bit_count));
+    out.write(bytes[i] >> (8 - take), take);
+    bit_count -= take;
+  }
+}
+
 // next_start_code(): a 0, then 1s to the byte boundary; a whole 0x7F when aligned.
 void write_stuffing(BitWriter& out) {
   const unsigned pad = out.aligned() ? 8 : unsigned(8 - out.bit_count() % 8);
@@ -93,13 +101,34 @@ std::vector<std::uint8_t> FbaEncoder::decoder_specific_info() const {
   return out.take();
 }
 
-std::vector<std::uint8_t> FbaEncoder::raw_header() const {
-  auto bytes = decoder_specific_info();
-  bytes.push_back(kStuffingByte);
-  return bytes;
+FbaRawWriter::FbaRawWriter(const FbaEncoder& encoder) { out_.write_bytes(encoder.decoder_specific_info()); }
+
+std::vector<std::uint8_t> FbaRawWriter::append(const FbaPacket& packet) {
+  if (packet.start_code) {
+    write_stuffing(out_);
+    write_start_code(out_, kFbaObjectPlaneStart);
+  }
+  append_bits(out_, packet.plane, packet.plane_bits);
+  return whole_bytes();
 }
 
-std::vector<std::uint8_t> FbaEncoder::raw_trailer() { return {0x00, 0x00, 0x01, kVisualObjectSequenceEnd}; }
+std::vector<std::uint8_t> FbaRawWriter::finish() {
+  write_stuffing(out_);
+  write_start_code(out_, kVisualObjectSequenceEnd);
+  return out_.take();
+}
+
+// Everything but the bits of a partial last byte, which stay for the next plane.
+std::vector<std::uint8_t> FbaRawWriter::whole_bytes() {
+  const auto partial = unsigned(out_.bit_count() % 8);
+  std::vector<std::uint8_t> bytes = out_.take();
+  if (partial != 0) {
+    const std::uint8_t last = bytes.back();
+    bytes.pop_back();
+    out_.write(last >> (8 - partial), partial);
+  }
+  return bytes;
+}
 
 Result<FbaEncoder::Entry> FbaEncoder::quantise(const FapFrame& frame, std::uint64_t index) {
   Entry entry;
@@ -339,8 +368,6 @@ std::vector<FbaPacket> FbaEncoder::encode_group() {
     const Entry* previous = t == 0 ? nullptr : &group_[t - 1];
     const bool intra = t == 0;
     BitWriter out;
-    write_start_code(out, kFbaObjectPlaneStart);
-    const std::uint64_t plane_start = out.bit_count();
     out.write(intra ? 1 : 0, 1);
     out.write(1, 2);  // fba_object_mask: FAPs only
     if (intra) {
@@ -400,9 +427,14 @@ std::vector<FbaPacket> FbaEncoder::encode_group() {
     }
     coder.low_level(out, entry, previous);
     FbaPacket packet;
-    packet.plane_bits = out.bit_count() - plane_start;
-    write_stuffing(out);
-    packet.bytes = out.take();
+    packet.plane_bits = out.bit_count();
+    packet.plane = out.take();
+    packet.start_code = intra || options_.start_code_every_plane;
+    BitWriter unit;
+    if (packet.start_code) write_start_code(unit, kFbaObjectPlaneStart);
+    append_bits(unit, packet.plane, packet.plane_bits);
+    write_stuffing(unit);
+    packet.bytes = unit.take();
     packet.frame_index = entry.index;
     packet.time = double(entry.index) / options_.source_frame_rate;
     packet.intra = intra;
@@ -419,18 +451,16 @@ std::vector<FbaPacket> FbaEncoder::encode_group() {
 Result<std::vector<std::uint8_t>> encode_raw_fba(std::span<const FapFrame> frames, const FbaEncoderOptions& options,
                                                  FbaEncoderStats* stats) {
   M4F_TRY_ASSIGN(auto encoder, FbaEncoder::create(options));
-  std::vector<std::uint8_t> bytes = encoder.raw_header();
-  auto append = [&bytes](const std::vector<FbaPacket>& packets) {
-    for (const auto& packet : packets) bytes.insert(bytes.end(), packet.bytes.begin(), packet.bytes.end());
-  };
+  FbaRawWriter writer(encoder);
+  std::vector<std::uint8_t> bytes;
+  auto put = [&bytes](const std::vector<std::uint8_t>& more) { bytes.insert(bytes.end(), more.begin(), more.end()); };
   for (const FapFrame& frame : frames) {
     M4F_TRY_ASSIGN(auto packets, encoder.encode(frame));
-    append(packets);
+    for (const auto& packet : packets) put(writer.append(packet));
   }
   M4F_TRY_ASSIGN(auto packets, encoder.finish());
-  append(packets);
-  const auto trailer = FbaEncoder::raw_trailer();
-  bytes.insert(bytes.end(), trailer.begin(), trailer.end());
+  for (const auto& packet : packets) put(writer.append(packet));
+  put(writer.finish());
   if (stats != nullptr) *stats = encoder.stats();
   return bytes;
 }

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "systems/core/bit_writer.hpp"
 #include "systems/core/parse_context.hpp"
 #include "systems/core/result.hpp"
 #include "visual/fap/fap_frame.hpp"
@@ -37,12 +38,18 @@ struct FbaEncoderOptions {
   // Values the widest alphabet cannot hold: an error naming frame and FAP, or clamped and counted.
   bool clamp = false;
   bool time_code = false;  // a time code in every intra plane
+  // fba_object_plane_start_code is optional (fba-bitstream.md §4). false: only intra planes carry
+  // one, so inter planes save its 32 bits; an AU then holds the plane and its stuffing, and a raw
+  // stream chains inter planes at bit level (decision F27).
+  bool start_code_every_plane = true;
   std::uint8_t profile_and_level = 0x62;  // Simple Facial Animation L2
 };
 
-// One plane: an access unit of an MP4 track, or, concatenated, the body of a raw stream.
+// One plane: an access unit of an MP4 track, or, through FbaRawWriter, part of a raw stream.
 struct FbaPacket {
-  std::vector<std::uint8_t> bytes;
+  std::vector<std::uint8_t> bytes;  // the AU: the plane start code (when it has one), the plane, stuffing
+  std::vector<std::uint8_t> plane;  // the plane's plane_bits bits alone, the last byte zero-padded
+  bool start_code = true;
   std::uint64_t frame_index = 0;  // of the source frame (the order of encode() calls, from 0)
   double time = 0;                // frame_index / source rate, in seconds
   bool intra = false;
@@ -68,10 +75,6 @@ class FbaEncoder {
 
   // visual_object_sequence_start_code, profile, visual_object header, fba_object_start_code.
   std::vector<std::uint8_t> decoder_specific_info() const;
-  // The head of a raw stream: the same, then the stuffing byte of the first plane's
-  // next_start_code().
-  std::vector<std::uint8_t> raw_header() const;
-  static std::vector<std::uint8_t> raw_trailer();  // visual_object_sequence_end_code
 
   const FbaEncoderStats& stats() const { return stats_; }
   const FbaFrameRate& frame_rate() const { return rate_; }
@@ -100,7 +103,21 @@ class FbaEncoder {
   std::vector<systems::Warning> warnings_;
 };
 
-// A whole raw stream: raw_header(), every packet, raw_trailer().
+// A raw stream made of packets: the DecoderSpecificInfo, then each plane, after
+// next_start_code() and its start code where it has one, else right after the previous plane,
+// then next_start_code() and visual_object_sequence_end_code (decisions F16, F27).
+class FbaRawWriter {
+ public:
+  explicit FbaRawWriter(const FbaEncoder& encoder);
+  std::vector<std::uint8_t> append(const FbaPacket& packet);  // the bytes now complete
+  std::vector<std::uint8_t> finish();
+
+ private:
+  std::vector<std::uint8_t> whole_bytes();
+  systems::BitWriter out_;
+};
+
+// A whole raw stream, through FbaRawWriter.
 systems::Result<std::vector<std::uint8_t>> encode_raw_fba(std::span<const FapFrame> frames, const FbaEncoderOptions& options,
                                                           FbaEncoderStats* stats = nullptr);
 

@@ -236,9 +236,9 @@ TEST(FbaFileReader, RawAndMp4GiveTheSameFrames) {
   {
     std::ofstream out(raw.path(), std::ios::binary);
     const auto put = [&](const std::vector<std::uint8_t>& bytes) { out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size())); };
-    put(encoder->raw_header());
-    for (const auto& packet : packets) put(packet.bytes);
-    put(FbaEncoder::raw_trailer());
+    FbaRawWriter raw_writer(*encoder);
+    for (const auto& packet : packets) put(raw_writer.append(packet));
+    put(raw_writer.finish());
   }
   {
     auto writer = systems::mp4::Mp4Writer::create(mp4.path());

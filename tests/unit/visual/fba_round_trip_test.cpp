@@ -249,10 +249,22 @@ TEST(FbaRoundTrip, RawStreamAndMp4TrackDecodeToTheSameFrames) {
   ASSERT_TRUE(rest);
   packets.insert(packets.end(), rest->begin(), rest->end());
 
-  std::vector<std::uint8_t> raw = encoder->raw_header();
+  // With a start code in every plane, a raw stream is the DSI, the stuffing byte before the first
+  // plane start code, the AUs as they are, and the sequence end code.
+  std::vector<std::uint8_t> raw = encoder->decoder_specific_info();
+  raw.push_back(kStuffingByte);
   for (const auto& packet : packets) raw.insert(raw.end(), packet.bytes.begin(), packet.bytes.end());
-  const auto trailer = FbaEncoder::raw_trailer();
-  raw.insert(raw.end(), trailer.begin(), trailer.end());
+  const std::vector<std::uint8_t> sequence_end{0x00, 0x00, 0x01, kVisualObjectSequenceEnd};
+  raw.insert(raw.end(), sequence_end.begin(), sequence_end.end());
+  FbaRawWriter raw_writer(*encoder);
+  std::vector<std::uint8_t> written;
+  for (const auto& packet : packets) {
+    const auto bytes = raw_writer.append(packet);
+    written.insert(written.end(), bytes.begin(), bytes.end());
+  }
+  const auto tail = raw_writer.finish();
+  written.insert(written.end(), tail.begin(), tail.end());
+  EXPECT_EQ(written, raw);
   auto from_raw = decode_raw_fba(raw);
   ASSERT_TRUE(from_raw) << from_raw.error().describe();
 
@@ -294,6 +306,47 @@ TEST(FbaRoundTrip, RawStreamAndMp4TrackDecodeToTheSameFrames) {
   ASSERT_EQ(from_mp4.size(), frames.size());
   EXPECT_TRUE(same_frames(from_raw->frames, from_mp4));
   for (std::size_t i = 0; i < from_mp4.size(); ++i) EXPECT_DOUBLE_EQ(from_mp4[i].time, from_raw->frames[i].time);
+}
+
+TEST(FbaRoundTrip, StartCodesOnlyAtIntraPlanes) {
+  const auto frames = synthetic(100, 9);
+  FbaEncoderOptions every, intra_only;
+  intra_only.start_code_every_plane = false;
+  FbaEncoderStats every_stats, intra_stats;
+  const FbaSequence with_codes = round_trip(frames, every, &every_stats);
+  const FbaSequence chained = round_trip(frames, intra_only, &intra_stats);
+  ASSERT_EQ(chained.frames.size(), frames.size());
+  EXPECT_TRUE(same_frames(with_codes.frames, chained.frames));
+  for (std::size_t t = 0; t < frames.size(); ++t) EXPECT_EQ(chained.frames[t].plane.start_code, t % 25 == 0) << t;
+  // Each AU keeps its stuffing; only the 32 bits of the inter planes' start codes go.
+  EXPECT_EQ(every_stats.packet_bits - intra_stats.packet_bits, 32 * every_stats.inter_planes);
+  EXPECT_EQ(every_stats.plane_bits, intra_stats.plane_bits);
+
+  // The MP4 form: every AU alone, as a track delivers it.
+  auto encoder = FbaEncoder::create(intra_only);
+  ASSERT_TRUE(encoder);
+  FbaDecoderOptions strict;
+  strict.strictness = systems::Strictness::Strict;
+  auto decoder = FbaDecoder::open(encoder->decoder_specific_info(), strict);
+  ASSERT_TRUE(decoder);
+  std::vector<FbaFrame> from_units;
+  std::vector<FbaPacket> packets;
+  for (const auto& frame : frames) {
+    auto out = encoder->encode(frame);
+    ASSERT_TRUE(out);
+    packets.insert(packets.end(), out->begin(), out->end());
+  }
+  auto rest = encoder->finish();
+  ASSERT_TRUE(rest);
+  packets.insert(packets.end(), rest->begin(), rest->end());
+  for (const auto& packet : packets) {
+    EXPECT_EQ(packet.start_code, packet.intra);
+    auto decoded = decoder->decode(packet.bytes, packet.time);
+    ASSERT_TRUE(decoded) << decoded.error().describe();
+    from_units.insert(from_units.end(), decoded->begin(), decoded->end());
+  }
+  EXPECT_TRUE(same_frames(with_codes.frames, from_units));
+  EXPECT_TRUE(decoder->warnings().empty());
 }
 
 TEST(FapCompletion, LeftRightThenInnerOuterForInterpolatedFaps) {
