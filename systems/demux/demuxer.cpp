@@ -235,11 +235,41 @@ Result<bool> Demuxer::next(AccessUnit& unit) {
     }
   }
   if (!best) return false;
-  Lane& lane = lanes_[*best];
-  const mp4::Track& track = movie().tracks[*best];
+  M4F_TRY(read_lane(*best, unit));
+  return true;
+}
+
+std::optional<std::int64_t> Demuxer::next_dts(std::uint32_t es_id) const {
+  const StreamInfo* stream = stream_by_es_id(es_id);
+  if (stream == nullptr) return std::nullopt;
+  const Lane& lane = lanes_[stream->track_index];
+  if (lane.cursor.done()) return std::nullopt;
+  return lane.cursor.peek().dts + lane.presentation_shift;
+}
+
+std::optional<std::int64_t> Demuxer::last_dts(std::uint32_t es_id) const {
+  const StreamInfo* stream = stream_by_es_id(es_id);
+  if (stream == nullptr) return std::nullopt;
+  const mp4::Track& track = movie().tracks[stream->track_index];
+  if (track.samples.sample_count == 0) return std::nullopt;
+  mp4::SampleCursor cursor(track);
+  cursor.seek(track.samples.sample_count - 1);
+  return cursor.peek().dts + lanes_[stream->track_index].presentation_shift;
+}
+
+Result<bool> Demuxer::next_of(std::uint32_t es_id, AccessUnit& unit) {
+  const StreamInfo* stream = stream_by_es_id(es_id);
+  if (stream == nullptr || lanes_[stream->track_index].cursor.done()) return false;
+  M4F_TRY(read_lane(stream->track_index, unit));
+  return true;
+}
+
+Result<void> Demuxer::read_lane(std::size_t index, AccessUnit& unit) {
+  Lane& lane = lanes_[index];
+  const mp4::Track& track = movie().tracks[index];
   const mp4::SampleInfo sample = lane.cursor.next();
   M4F_TRY(reader_.read_sample(track, sample, unit.bytes));
-  unit.es_id = streams_[*best].es_id;
+  unit.es_id = streams_[index].es_id;
   unit.track_id = track.track_id;
   unit.index = sample.index;
   unit.dts = sample.dts + lane.presentation_shift;
@@ -247,7 +277,7 @@ Result<bool> Demuxer::next(AccessUnit& unit) {
   unit.timescale = track.timescale;
   unit.random_access_point = sample.sync;
   unit.file_offset = sample.offset;
-  return true;
+  return {};
 }
 
 void Demuxer::seek(double seconds) {

@@ -53,6 +53,12 @@ class Demuxer {
   void select(std::vector<std::uint32_t> es_ids);
   // The next AU in decoding order across the selected streams; false at the end.
   Result<bool> next(AccessUnit& unit);
+  // Per-stream reading, for dumps that order AUs otherwise than by decoding time: the DTS
+  // (edit list applied, in the stream's ticks) of a stream's next and last AU (none when the
+  // stream has no AU left / none at all), and its next AU (false at its end).
+  std::optional<std::int64_t> next_dts(std::uint32_t es_id) const;
+  std::optional<std::int64_t> last_dts(std::uint32_t es_id) const;
+  Result<bool> next_of(std::uint32_t es_id, AccessUnit& unit);
   // Positions each selected stream at its last random access point at or before `seconds`.
   void seek(double seconds);
 
@@ -70,6 +76,7 @@ class Demuxer {
     std::int64_t presentation_shift = 0;
     bool selected = true;
   };
+  Result<void> read_lane(std::size_t lane, AccessUnit& unit);
   Result<od::EsDescriptor> es_for_ref(const StreamInfo& od_stream, std::uint16_t ref, std::uint64_t au_bit_offset) const;
 
   mp4::Mp4Reader reader_;

@@ -65,6 +65,26 @@ TEST_F(DemuxerTest, AccessUnitsComeInDecodingOrder) {
   EXPECT_EQ(counts[3], 50u);
 }
 
+TEST_F(DemuxerTest, StreamsReadOneByOne) {
+  auto demuxer = Demuxer::open_file(path_);
+  ASSERT_TRUE(demuxer);
+  EXPECT_EQ(demuxer->last_dts(2), 3000);  // OD AUs at 0, 1, 2, 3 s
+  EXPECT_FALSE(demuxer->last_dts(99));
+  AccessUnit unit;
+  for (std::int64_t expected = 0; expected <= 3000; expected += 1000) {
+    EXPECT_EQ(demuxer->next_dts(2), expected);
+    auto more = demuxer->next_of(2, unit);
+    ASSERT_TRUE(more && *more);
+    EXPECT_EQ(unit.es_id, 2u);
+    EXPECT_EQ(unit.dts, expected);
+  }
+  EXPECT_FALSE(demuxer->next_dts(2));
+  auto more = demuxer->next_of(2, unit);
+  ASSERT_TRUE(more);
+  EXPECT_FALSE(*more);
+  EXPECT_EQ(demuxer->next_dts(1), 0);  // the other streams have not moved
+}
+
 TEST_F(DemuxerTest, SeekGoesToTheLastRandomAccessPoint) {
   auto demuxer = Demuxer::open_file(path_);
   ASSERT_TRUE(demuxer);
