@@ -3,6 +3,7 @@
 // every decoded syntax element with its bit position and width.
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -282,17 +283,55 @@ int run_scene(const SceneOptions& options) {
     for (auto& [es_id, decoder] : decoders) decoder->set_command_sink(&sink);
   }
   const MuxSource mux_source = mux_source_of(*demuxer, options.path);
-  sys::demux::OdTable od_table;
+  // --commands takes the AUs in MP4Box's dump order (bifs::gpac_equal_key_order), one group of
+  // equal keys at a time; everything else in decoding order.
+  struct DumpStream {
+    std::uint32_t es_id;
+    bool is_scene;
+    std::int64_t last_dts;
+  };
+  std::vector<DumpStream> dump_streams;
+  for (const auto es_id : selected) dump_streams.push_back({es_id, decoders.contains(es_id), demuxer->last_dts(es_id).value_or(0)});
+  std::deque<std::uint32_t> group;  // the ES_IDs whose AUs come next
   sys::demux::AccessUnit unit;
+  const auto next_unit = [&]() -> sys::Result<bool> {
+    if (!dump_commands) return demuxer->next(unit);
+    if (group.empty()) {
+      std::optional<std::int64_t> least;
+      std::vector<const DumpStream*> tied;
+      for (const auto& stream : dump_streams) {
+        const auto dts = demuxer->next_dts(stream.es_id);
+        if (!dts) continue;
+        const std::int64_t key = *dts + stream.last_dts;
+        if (least && key > *least) continue;
+        if (!least || key < *least) tied.clear();
+        least = key;
+        tied.push_back(&stream);
+      }
+      std::vector<bool> kinds;
+      for (const auto* stream : tied) kinds.push_back(stream->is_scene);
+      for (const auto position : bifs::gpac_equal_key_order(kinds)) group.push_back(tied[position]->es_id);
+    }
+    if (group.empty()) return false;
+    const std::uint32_t es_id = group.front();
+    group.pop_front();
+    return demuxer->next_of(es_id, unit);
+  };
+  sys::demux::OdTable od_table;
   std::map<std::uint32_t, std::uint32_t> counts;
   std::optional<sys::Error> failure;
   while (!failure) {
-    auto more = demuxer->next(unit);
+    auto more = next_unit();
     if (!more) {
       failure = more.error();
       break;
     }
-    if (!*more || (options.at && unit.cts_seconds() > *options.at)) break;
+    if (!*more) break;
+    // In dump order the times of different streams are not monotonic: skip, do not stop.
+    if (options.at && unit.cts_seconds() > *options.at) {
+      if (dump_commands) continue;
+      break;
+    }
     const std::uint32_t number = ++counts[unit.es_id];
     const auto found = decoders.find(unit.es_id);
     if (found == decoders.end()) {

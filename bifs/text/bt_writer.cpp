@@ -801,6 +801,23 @@ void BtDumpFramer::end_au() {
   writer_.set_indent(au_indent_);
 }
 
+std::vector<std::size_t> gpac_equal_key_order(const std::vector<bool>& is_scene) {
+  std::vector<std::size_t> order;
+  for (std::size_t stream = 0; stream < is_scene.size(); ++stream) {
+    std::size_t at = order.size();
+    if (is_scene[stream]) {
+      for (std::size_t i = 0; i < order.size(); ++i) {
+        if (!is_scene[order[i]] && (i == 0 || !is_scene[order[i - 1]])) {
+          at = i;
+          break;
+        }
+      }
+    }
+    order.insert(order.begin() + std::ptrdiff_t(at), stream);
+  }
+  return order;
+}
+
 // --- one-shot helpers ---
 
 std::string write_bt_scene(const SceneGraph& graph, BtWriterOptions options) {

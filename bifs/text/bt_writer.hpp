@@ -178,6 +178,17 @@ class BtDumpFramer {
   int au_indent_ = 0;  // GPAC's `indent` of gf_sm_dump (it never returns to 0 after an OD-first dump)
 };
 
+// The order of MP4Box -bt among AUs of several streams (gf_sm_dump inserts them, stream by
+// stream in track order, into one list, ReorderAUContext): by a key, the AU's DTS plus the DTS
+// of its stream's last AU, both in that stream's ticks (GPAC adds the stream's imp_exp_time,
+// which its MP4 loader leaves at the last AU's time; keys of different timescales are compared
+// as raw ticks, as GPAC does). `is_scene` lists, in track order, the kinds (BIFS or else OD)
+// of the streams whose next AU has the smallest key; the result is their positions in dump
+// order: each OD AU after those already placed, each BIFS AU before the first OD AU that does
+// not follow a BIFS AU, else last. (GPAC also merges AUs of one stream with equal DTS into one;
+// no corpus file has such AUs, and they are not merged here.)
+std::vector<std::size_t> gpac_equal_key_order(const std::vector<bool>& is_scene);
+
 // `%g` of a float widened to double, as GPAC prints SFFloat/SFVec*/SFColor/SFRotation (and
 // SFTime, a double): 6 significant digits, exponent form below 1e-4 and from 1e6.
 std::string bt_number(double value);

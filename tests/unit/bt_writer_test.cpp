@@ -556,6 +556,17 @@ TEST(BtDumpFramer, OdFirstQuirkAndPseudoAtZero) {
   }
 }
 
+// gf_sm_dump's ReorderAUContext among AUs of equal key, streams taken in track order.
+TEST(GpacEqualKeyOrder, BifsBeforeTheFirstOdNotAfterABifs) {
+  EXPECT_EQ(gpac_equal_key_order({}), std::vector<std::size_t>{});
+  EXPECT_EQ(gpac_equal_key_order({true, false}), (std::vector<std::size_t>{0, 1}));
+  EXPECT_EQ(gpac_equal_key_order({false, true}), (std::vector<std::size_t>{1, 0}));
+  EXPECT_EQ(gpac_equal_key_order({false, false, true}), (std::vector<std::size_t>{2, 0, 1}));
+  EXPECT_EQ(gpac_equal_key_order({true, false, true}), (std::vector<std::size_t>{0, 1, 2}));
+  EXPECT_EQ(gpac_equal_key_order({true, false, false, true}), (std::vector<std::size_t>{0, 1, 3, 2}));
+  EXPECT_EQ(gpac_equal_key_order({false, true, true}), (std::vector<std::size_t>{1, 0, 2}));
+}
+
 // ===================== against GPAC's dumps (corpus, read at run time) =====================
 
 // face/face1: Group { Transform { DEF FACE1 Face { fap DEF FAP1 FAP { viseme … expression … } } } }
