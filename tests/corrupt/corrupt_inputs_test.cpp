@@ -852,6 +852,16 @@ CORRUPT_FILE_TEST(FbaVisualObjectNotFba, "fba-visual-object-not-fba.fba") {
                {Errc::Unsupported, 73, "visual_object", "visual_object_type 2 is not an FBA object (0100)"});
 }
 
+CORRUPT_FILE_TEST(FbaVideoStartCode, "fba-video-start-code.fba") {
+  expect_error(fba_error(this_file()), this_file(),
+               {Errc::Unsupported, at_byte(10), "stream", "start code 0x000001B6 is not part of an FBA stream"});
+}
+
+CORRUPT_FILE_TEST(FbaLegacyPlaneStartCode, "fba-legacy-plane-start-code.fba") {
+  expect_error(fba_error(this_file()), this_file(),
+               {Errc::Unsupported, at_byte(15), "stream", "legacy start code 0x00000103 of pre-standard FBA streams"});
+}
+
 // Every file in files/ has a test, and every test's file exists.
 TEST(CorruptFiles, EveryFileHasATest) {
   std::set<std::string> tested;

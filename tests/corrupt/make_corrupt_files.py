@@ -970,6 +970,12 @@ def fba_files():
     data = bytearray(fba_bits([intra])[0])
     data[9] = 0x13  # visual_object_type 0010, still texture
     write("fba-visual-object-not-fba.fba", bytes(data), "visual_object_type at bit 73")
+    data = bytearray(fba_bits([intra])[0])
+    data[13] = 0xB6  # a VOP start code where fba_object_start_code belongs
+    write("fba-video-start-code.fba", bytes(data), "start code 0x000001B6 at byte 10")
+    data = bytearray(fba_bits([intra])[0])
+    data[18] = 0x03  # the pre-standard plane start code 0x00000103
+    write("fba-legacy-plane-start-code.fba", bytes(data), "start code 0x00000103 at byte 15")
 
 
 def main():
