@@ -93,15 +93,9 @@ systems::Result<void> write_sample_file(const std::string& path, const SampleFil
   }
 
   // The FBA stream of a talking face, one plane per AU (decision F16).
-  std::vector<visual::fba::FbaPacket> packets;
-  for (unsigned i = 0; options.with_visual_track && i < options.visual_samples; ++i) {
-    M4F_TRY_ASSIGN(auto coded, encoder.encode(talking_frame(i)));
-    packets.insert(packets.end(), coded.begin(), coded.end());
-  }
-  if (options.with_visual_track) {
-    M4F_TRY_ASSIGN(auto rest, encoder.finish());
-    packets.insert(packets.end(), rest.begin(), rest.end());
-  }
+  std::vector<visual::FapFrame> frames;
+  for (unsigned i = 0; options.with_visual_track && i < options.visual_samples; ++i) frames.push_back(talking_frame(i));
+  M4F_TRY_ASSIGN(const auto packets, visual::fba::encode_all(encoder, frames));
   for (const auto& packet : packets) M4F_TRY(writer.write_sample(visual_track, packet.bytes, 1, packet.intra));
   return writer.finish();
 }

@@ -448,17 +448,24 @@ std::vector<FbaPacket> FbaEncoder::encode_group() {
   return packets;
 }
 
+Result<std::vector<FbaPacket>> encode_all(FbaEncoder& encoder, std::span<const FapFrame> frames) {
+  std::vector<FbaPacket> packets;
+  for (const FapFrame& frame : frames) {
+    M4F_TRY_ASSIGN(auto coded, encoder.encode(frame));
+    packets.insert(packets.end(), std::make_move_iterator(coded.begin()), std::make_move_iterator(coded.end()));
+  }
+  M4F_TRY_ASSIGN(auto rest, encoder.finish());
+  packets.insert(packets.end(), std::make_move_iterator(rest.begin()), std::make_move_iterator(rest.end()));
+  return packets;
+}
+
 Result<std::vector<std::uint8_t>> encode_raw_fba(std::span<const FapFrame> frames, const FbaEncoderOptions& options,
                                                  FbaEncoderStats* stats) {
   M4F_TRY_ASSIGN(auto encoder, FbaEncoder::create(options));
+  M4F_TRY_ASSIGN(const auto packets, encode_all(encoder, frames));
   FbaRawWriter writer(encoder);
   std::vector<std::uint8_t> bytes;
   auto put = [&bytes](const std::vector<std::uint8_t>& more) { bytes.insert(bytes.end(), more.begin(), more.end()); };
-  for (const FapFrame& frame : frames) {
-    M4F_TRY_ASSIGN(auto packets, encoder.encode(frame));
-    for (const auto& packet : packets) put(writer.append(packet));
-  }
-  M4F_TRY_ASSIGN(auto packets, encoder.finish());
   for (const auto& packet : packets) put(writer.append(packet));
   put(writer.finish());
   if (stats != nullptr) *stats = encoder.stats();

@@ -103,6 +103,9 @@ class FbaEncoder {
   std::vector<systems::Warning> warnings_;
 };
 
+// Every packet of `frames`, finish() included.
+systems::Result<std::vector<FbaPacket>> encode_all(FbaEncoder& encoder, std::span<const FapFrame> frames);
+
 // A raw stream made of packets: the DecoderSpecificInfo, then each plane, after
 // next_start_code() and its start code where it has one, else right after the previous plane,
 // then next_start_code() and visual_object_sequence_end_code (decisions F16, F27).

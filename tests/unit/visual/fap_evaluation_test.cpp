@@ -221,15 +221,9 @@ TEST(FbaFileReader, RawAndMp4GiveTheSameFrames) {
   const auto frames = talking(60);
   auto encoder = FbaEncoder::create(FbaEncoderOptions{});
   ASSERT_TRUE(encoder);
-  std::vector<FbaPacket> packets;
-  for (const auto& frame : frames) {
-    auto out = encoder->encode(frame);
-    ASSERT_TRUE(out);
-    packets.insert(packets.end(), out->begin(), out->end());
-  }
-  auto rest = encoder->finish();
-  ASSERT_TRUE(rest);
-  packets.insert(packets.end(), rest->begin(), rest->end());
+  auto coded = encode_all(*encoder, frames);
+  ASSERT_TRUE(coded) << coded.error().describe();
+  const std::vector<FbaPacket>& packets = *coded;
 
   TempFile raw("reader.fba"), mp4("reader.mp4");
   std::uint64_t packet_bits = 0;

@@ -239,15 +239,9 @@ TEST(FbaRoundTrip, RawStreamAndMp4TrackDecodeToTheSameFrames) {
   const auto frames = synthetic(80, 7);
   auto encoder = FbaEncoder::create(FbaEncoderOptions{});
   ASSERT_TRUE(encoder);
-  std::vector<FbaPacket> packets;
-  for (const auto& frame : frames) {
-    auto out = encoder->encode(frame);
-    ASSERT_TRUE(out);
-    packets.insert(packets.end(), out->begin(), out->end());
-  }
-  auto rest = encoder->finish();
-  ASSERT_TRUE(rest);
-  packets.insert(packets.end(), rest->begin(), rest->end());
+  auto coded = encode_all(*encoder, frames);
+  ASSERT_TRUE(coded) << coded.error().describe();
+  const std::vector<FbaPacket>& packets = *coded;
 
   // With a start code in every plane, a raw stream is the DSI, the stuffing byte before the first
   // plane start code, the AUs as they are, and the sequence end code.
@@ -330,15 +324,9 @@ TEST(FbaRoundTrip, StartCodesOnlyAtIntraPlanes) {
   auto decoder = FbaDecoder::open(encoder->decoder_specific_info(), strict);
   ASSERT_TRUE(decoder);
   std::vector<FbaFrame> from_units;
-  std::vector<FbaPacket> packets;
-  for (const auto& frame : frames) {
-    auto out = encoder->encode(frame);
-    ASSERT_TRUE(out);
-    packets.insert(packets.end(), out->begin(), out->end());
-  }
-  auto rest = encoder->finish();
-  ASSERT_TRUE(rest);
-  packets.insert(packets.end(), rest->begin(), rest->end());
+  auto coded = encode_all(*encoder, frames);
+  ASSERT_TRUE(coded) << coded.error().describe();
+  const std::vector<FbaPacket>& packets = *coded;
   for (const auto& packet : packets) {
     EXPECT_EQ(packet.start_code, packet.intra);
     auto decoded = decoder->decode(packet.bytes, packet.time);
