@@ -383,6 +383,85 @@ void BM_LongStream(benchmark::State& state, bool protos) {
   state.counters["rss_growth_KiB"] = (at_end - at_first_thousand) * 1024;
   state.counters["nodes_alive_at_end"] = double(nodes);
 }
+// ---- ROUTE commands ----
+
+constexpr unsigned kRouteIdBits = 17;     // 100,000 route IDs
+constexpr unsigned kCoordinateIdBits = 9;  // 400 Coordinates: 160,000 paths
+
+enum class RouteCase { DefInsert, DefInsertDelete, UnnamedInsert };
+
+// AU 0: SceneReplace of Group { children [ Shape { geometry IndexedFaceSet { coord DEF Ci
+// Coordinate {} } } x 400 ] }; then `count` AUs each of one RouteInsert of Ci.point TO Cj.point:
+// DEF'd (IDs 1, 2, …; all C1 to C1) or not (each a new path); and for DefInsertDelete `count` AUs
+// more, each a RouteDelete, in the order of insertion.
+std::vector<std::vector<std::uint8_t>> route_stream(RouteCase kind, std::uint32_t count) {
+  std::vector<std::vector<std::uint8_t>> units;
+  sys::BitWriter out;
+  write_scene_replace_header(out);
+  out.write(0, 1);  // no PROTOs
+  write_top_group_children(out);
+  for (std::uint32_t id = 1; id <= 400; ++id) {
+    out.write(0, 1);
+    write_shape_face_set_coord(out);
+    write_node_header(out, "SFCoordinateNode", "Coordinate", id, kCoordinateIdBits);
+    out.write(0b01, 2);  // list mode, no field
+    out.write(0b11, 2);  // end of IndexedFaceSet, Shape
+  }
+  out.write(0b11, 2);  // end of children, of Group
+  out.write(0, 2);
+  out.align();
+  units.push_back(out.take());
+  for (std::uint32_t i = 0; i < count; ++i) {
+    out.write(0, 2);  // Insert
+    out.write(3, 2);  // a ROUTE
+    const bool def = kind != RouteCase::UnnamedInsert;
+    out.write(def ? 1 : 0, 1);
+    if (def) out.write(i, kRouteIdBits);
+    out.write(def ? 0 : i % 400, kCoordinateIdBits);  // outNodeID - 1; Coordinate's one OUT and IN field: 0 bits
+    out.write(def ? 0 : i / 400, kCoordinateIdBits);
+    out.write(0, 1);
+    out.align();
+    units.push_back(out.take());
+  }
+  for (std::uint32_t i = 0; kind == RouteCase::DefInsertDelete && i < count; ++i) {
+    out.write(1, 2);  // Delete
+    out.write(3, 2);  // a ROUTE
+    out.write(i, kRouteIdBits);
+    out.write(0, 1);
+    out.align();
+    units.push_back(out.take());
+  }
+  return units;
+}
+
+void BM_RouteStream(benchmark::State& state, RouteCase kind) {
+  const auto count = std::uint32_t(state.range(0));
+  const auto units = route_stream(kind, count);
+  sys::od::BifsConfig config;
+  config.node_id_bits = kCoordinateIdBits;
+  config.route_id_bits = kRouteIdBits;
+  std::size_t routes = 0;
+  for (auto _ : state) {
+    bifs::SceneGraph graph;
+    sys::ParseContext context;
+    bifs::Decoder decoder(config, graph, context);
+    for (std::uint32_t i = 0; i < units.size(); ++i) {
+      if (!decoder.decode_access_unit(units[i], i + 1)) {
+        state.SkipWithError("an AU did not decode");
+        return;
+      }
+    }
+    routes = graph.routes().size();
+  }
+  const std::size_t expected = kind == RouteCase::DefInsertDelete ? 0 : count;
+  if (routes != expected) state.SkipWithError("the graph does not hold the routes expected");
+  state.SetItemsProcessed(std::int64_t((units.size() - 1) * state.iterations()));
+  state.counters["routes_at_end"] = double(routes);
+}
+BENCHMARK_CAPTURE(BM_RouteStream, def_insert, RouteCase::DefInsert)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RouteStream, def_insert_delete, RouteCase::DefInsertDelete)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RouteStream, unnamed_insert, RouteCase::UnnamedInsert)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond);
+
 BENCHMARK_CAPTURE(BM_LongStream, field_replace, false)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LongStream, proto_insert_instance_delete, true)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond);
 
