@@ -1353,8 +1353,9 @@ Result<void> Decoder::decode_access_unit(std::span<const std::uint8_t> access_un
   auto decoded = frame.frame();
   global_quantizer_ = frame.global_quantizer();
   // A PROTO only this cache still holds has no instance and no declaration left: kept, it would
-  // keep its body alive, AU after AU.
-  std::erase_if(proto_fields_, [](const auto& entry) { return entry.first.use_count() == 1; });
+  // keep its body alive, AU after AU. Its body may have held the last instances of others.
+  while (std::erase_if(proto_fields_, [](const auto& entry) { return entry.first.use_count() == 1; }) > 0) {
+  }
   return decoded;
 }
 

@@ -60,7 +60,10 @@ Node::Node(Key, ProtoPtr proto, std::shared_ptr<Counter> counter)
   ++counter_->live;
 }
 
-Node::~Node() { --counter_->live; }
+Node::~Node() {
+  --counter_->live;
+  if (instanced_) --counter_->instanced;
+}
 
 const NodeSpec& Node::spec() const {
   if (spec_ == nullptr) detail::precondition_failed(fmt::format("Node::spec() on PROTO instance {}", proto_->name));

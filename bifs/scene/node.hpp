@@ -90,10 +90,12 @@ class Node {
   struct Key {};  // nodes are created by SceneGraph only, which counts them against Limits
 
  public:
-  // Live nodes of one graph, for Limits::max_node_count; shared, so it outlives the graph if
+  // Live nodes of one graph, for Limits::max_node_count, and those of them made by PROTO
+  // instantiation, for Limits::max_proto_instance_nodes; shared, so it outlives the graph if
   // nodes do.
   struct Counter {
     std::uint64_t live = 0;
+    std::uint64_t instanced = 0;
   };
   Node(Key, const NodeSpec& spec, std::shared_ptr<Counter> counter);
   Node(Key, ProtoPtr proto, std::shared_ptr<Counter> counter);
@@ -185,6 +187,7 @@ class Node {
   std::vector<FieldDecl> script_fields_;
   std::unique_ptr<Instance> instance_;
   std::shared_ptr<Counter> counter_;
+  bool instanced_ = false;  // counted in Counter::instanced
 };
 
 // Calls f(child) for each non-NULL child of `node` in field order (ALL ids, then MF order); for a

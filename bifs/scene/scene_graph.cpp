@@ -64,6 +64,24 @@ std::vector<NodePtr> collect(const std::vector<NodePtr>& roots, Walk walk) {
   return order;
 }
 
+// The nodes instantiate() makes for `proto`: the instance, a copy of each distinct body node
+// (DEF/USE sharing is kept), and for each instance in the body its own instance's nodes. Saturates
+// at 2^62; past `max_nesting` it stops counting, and instantiate() refuses the nesting.
+std::uint64_t instance_size(const Proto& proto, std::unordered_map<const Proto*, std::uint64_t>& sizes,
+                            std::uint32_t nesting, std::uint32_t max_nesting) {
+  constexpr std::uint64_t kSaturated = std::uint64_t{1} << 62;
+  if (const auto found = sizes.find(&proto); found != sizes.end()) return found->second;
+  std::uint64_t size = 1;
+  for (const NodePtr& node : collect(proto.body, Walk::Fields)) {
+    const std::uint64_t made = !node->is_proto_instance() ? 1
+                               : nesting < max_nesting    ? instance_size(*node->proto(), sizes, nesting + 1, max_nesting)
+                                                          : 0;
+    size = std::min(size + made, kSaturated);
+  }
+  sizes.emplace(&proto, size);
+  return size;
+}
+
 bool can_send(EventKind event) { return event == EventKind::EventOut || event == EventKind::ExposedField; }
 bool can_receive(EventKind event) { return event == EventKind::EventIn || event == EventKind::ExposedField; }
 
@@ -116,7 +134,22 @@ Result<NodePtr> SceneGraph::create_node(std::string_view type_name) {
 
 Result<NodePtr> SceneGraph::create_instance(const ProtoPtr& proto) {
   if (!proto) detail::precondition_failed("create_instance needs a PROTO");
+  // Counted before anything is made: PROTOs whose bodies instantiate PROTOs grow exponentially.
+  std::unordered_map<const Proto*, std::uint64_t> sizes;
+  const std::uint64_t size = instance_size(*proto, sizes, 0, limits_.max_proto_nesting);
+  if (counter_->instanced + size > limits_.max_proto_instance_nodes)
+    return make_error(Errc::LimitExceeded,
+                      fmt::format("an instance of PROTO {} makes {} nodes: PROTO instances would hold {}, more than {}",
+                                  proto->name, size, counter_->instanced + size, limits_.max_proto_instance_nodes));
+  if (counter_->live + size > limits_.max_node_count)
+    return make_error(Errc::LimitExceeded, fmt::format("an instance of PROTO {} makes {} nodes: more than {} nodes",
+                                                       proto->name, size, limits_.max_node_count));
   return instantiate(proto, 0, 0);
+}
+
+void SceneGraph::count_instanced(Node& node) {
+  node.instanced_ = true;
+  ++counter_->instanced;
 }
 
 Result<NodePtr> SceneGraph::instantiate(const ProtoPtr& proto, std::uint32_t nesting, std::uint32_t depth) {
@@ -127,6 +160,7 @@ Result<NodePtr> SceneGraph::instantiate(const ProtoPtr& proto, std::uint32_t nes
     return make_error(Errc::LimitExceeded, fmt::format("more than {} nodes", limits_.max_node_count));
   auto instance = std::make_shared<Node>(Node::Key{}, proto, counter_);
   own(instance);
+  count_instanced(*instance);
   std::unordered_map<const Node*, NodePtr> copies;
   for (const NodePtr& body_node : proto->body) {
     M4F_TRY_ASSIGN(NodePtr copy, clone(body_node, copies, nesting, depth));
@@ -174,6 +208,7 @@ Result<NodePtr> SceneGraph::clone(const NodePtr& original, std::unordered_map<co
     M4F_TRY_ASSIGN(copy, instantiate(original->proto(), nesting + 1, depth + 1));
   } else {
     M4F_TRY_ASSIGN(copy, create_node(original->tag()));
+    count_instanced(*copy);
     copy->script_fields_ = original->script_fields_;
   }
   copy->id_ = original->id_;  // the body's own DEF scope, never entered in the scene's table

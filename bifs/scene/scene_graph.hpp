@@ -87,6 +87,9 @@ class SceneGraph {
   // A PROTO instance: interface fields at their defaults and, for a PROTO, a fresh copy of the
   // body with the IS bindings applied (VRML97 §4.8.3). Nested instances count against
   // Limits::max_proto_nesting, and the body with theirs expanded against Limits::max_node_depth.
+  // The nodes it makes (itself and the expanded body) are counted first: LimitExceeded, with
+  // nothing made, past Limits::max_proto_instance_nodes (nodes of live instances) or
+  // max_node_count.
   systems::Result<NodePtr> create_instance(const ProtoPtr& proto);
   std::uint64_t node_count() const;
   // Every node created so far, alive or not (instance body copies included): decoding work done.
@@ -172,6 +175,7 @@ class SceneGraph {
   };
 
   void own(const NodePtr& node);  // enters a new node in nodes_
+  void count_instanced(Node& node);  // a node made by instantiate()
   // `depth`: of the instance below the outermost instance being expanded, so that bodies nested
   // through instances are bounded together (each call recurses), not each on its own.
   systems::Result<NodePtr> instantiate(const ProtoPtr& proto, std::uint32_t nesting, std::uint32_t depth);

@@ -22,7 +22,14 @@ struct Limits {
   std::uint32_t max_descriptors_per_command = 65536;
   // Used by later layers (BIFS, face, compositor); defined here so one struct travels everywhere.
   std::uint32_t max_node_depth = 256;
-  std::uint64_t max_node_count = 10'000'000;
+  // Nodes alive in one scene graph: some 300 bytes or more each. A coded node takes 10 bits or
+  // more, so without PROTOs this bounds hostile input at a few hundred MB; the largest corpus
+  // scene has 604 nodes.
+  std::uint64_t max_node_count = 1'000'000;
+  // Nodes alive in the expanded bodies of PROTO instances (the instance nodes included): a coded
+  // instance takes a few bits whatever its body holds, and bodies instantiate other PROTOs, so a
+  // few hundred bytes can ask for billions. Counted before an instance is made.
+  std::uint64_t max_proto_instance_nodes = 100'000;
   std::uint32_t max_proto_nesting = 64;
   // SFCommandBuffers inside buffers, where their commands are decoded (traces, command dumps):
   // each level holds all the levels below it, so each costs stack and a pass over their bytes.

@@ -31,6 +31,7 @@
 #include "systems/od/bifs_config.hpp"
 #include "systems/od/commands.hpp"
 #include "systems/sl/sl_packet.hpp"
+#include "tests/support/scene_file.hpp"
 #include "visual/fap/fap_file.hpp"
 #include "visual/fba/fba_decoder.hpp"
 
@@ -644,6 +645,21 @@ CORRUPT_FILE_TEST(BifsGlobalQuantizerOutlivesItsNode, "bifs-global-quantizer-out
   for (const auto& error : run.errors) EXPECT_FALSE(error) << error->describe();
   EXPECT_FALSE(run.graph.find_by_id(2));
   EXPECT_EQ(translation_of_node_1(run.graph), (bifs::Vec3f{1, -1, bifs::inverse_quantize(-1, 1, 2, 2)}));
+}
+
+// Ten PROTOs, each body eight instances of the one before, as an MP4 that `m4face scene` reads:
+// instances are counted before they are made, so it stops at max_proto_instance_nodes (the
+// bodies of P0..P5 hold 85,584 nodes; P6's first instance of P5 makes 74,898 more). Offsets are
+// in the AU, as `m4face scene` gives them.
+CORRUPT_FILE_TEST(BifsProtoExpansionBomb, "bifs-proto-expansion-bomb.mp4") {
+  bifs::SceneGraph graph;
+  const auto error = test::decode_scene_file(this_file(), graph);
+  ASSERT_TRUE(error);
+  expect_error(*error, this_file(),
+               {Errc::LimitExceeded, 929, "BIFS AU 1/command[0]/SceneReplace/PROTO Proto6/Group/children/[0]/Proto5",
+                "an instance of PROTO Proto5 makes 74898 nodes: PROTO instances would hold 160482, more than 100000"});
+  EXPECT_LT(graph.nodes_created(), Limits{}.max_proto_instance_nodes);
+  EXPECT_EQ(graph.node_count(), 0u);
 }
 
 CORRUPT_FILE_TEST(SlHeaderTruncated, "sl-header-truncated.bin") {

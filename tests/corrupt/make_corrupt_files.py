@@ -858,6 +858,62 @@ def bifs_files():
     data, starts = fuzz_framed(bifs_config_bytes(node_id_bits=2), [scene, installed, out.au()])
     write("bifs-global-quantizer-outlives-its-node.fuzz", data, "decodes; T.translation -1 1 -1/3, then 1 -1 1/3")
 
+    bifs_proto_bomb()
+
+
+def proto_bomb_au(protos, copies, id_bits):
+    """SceneReplace declaring P0 [] { Group {} } and P(k) [] { Group { children [ P(k-1) x copies ] } },
+    the scene Group { children [ P(protos-1) ] }; returns the AU and, for each PROTO, the AU bit
+    after the protoID of each instance in its body."""
+    out = Bits()
+    out.scene_replace()
+    after_ids = []
+    for proto in range(protos):
+        out.put(1, 1)
+        out.put(proto, id_bits)
+        out.put(0b000, 3)  # no field, not EXTERNPROTO, no PROTO in the body
+        out.node("SFWorldNode", "Group")
+        after_ids.append([])
+        out.put(0, 1)  # list mode
+        if proto:
+            out.field("Group", "children", in_proto_body=True)
+            out.mf_list()
+            for _ in range(copies):
+                out.put(0, 1)
+                out.instance("SF3DNode", proto - 1, id_bits)
+                after_ids[-1].append(len(out.bits) - 1)  # before the instance's DEF bit
+                out.put(0b01, 2)  # list mode, no field
+            out.put(1, 1)
+        out.put(1, 1)  # the end of the Group's fields
+        out.put(0b0000, 4)  # no more body nodes, no ROUTEs, no quant/anim data
+    out.put(0, 1)
+    out.top_group_children()
+    out.put(0, 1)
+    out.instance("SF3DNode", protos - 1, id_bits)
+    out.put(0b01, 2)
+    out.put(0b11, 2)
+    out.put(0, 2)
+    return out.au(), after_ids
+
+
+def bifs_proto_bomb():
+    # A "billion laughs" of PROTOs: ten PROTOs, each body eight instances of the one before, so an
+    # instance of P9 would be 8^9 bodies (306 M nodes) from 202 bytes of BIFS. As an MP4 with one
+    # BIFS track (BIFSConfig v2, protoIDbits 4), so that `m4face scene` reads it. The expansion
+    # budget (Limits::max_proto_instance_nodes, 100,000) holds P0..P5 (85,584 nodes in their
+    # bodies); P6's first instance of P5 would add 74,898.
+    out = Bits()
+    out.put(0b00, 2)  # no 3D mesh coding, no predictive MF fields
+    out.put(0, 5)     # nodeIDbits
+    out.put(0, 5)     # routeIDbits
+    out.put(4, 5)     # protoIDbits
+    out.put(0b110, 3)  # command stream, pixel metric, no size
+    config = out.au()
+    au, after_ids = proto_bomb_au(10, 8, 4)
+    movie = Movie([Track(1, [au], esd=es_descriptor(oti=2, dsi=config))])
+    write("bifs-proto-expansion-bomb.mp4", movie.build(),
+          f"a {len(au)}-byte AU; LimitExceeded at AU bit {after_ids[6][0]} (P6's first instance of P5)")
+
 
 # ---------------------------------------------------------------------------------------------
 # .fap text files (fap-semantics.md §11), each broken in one token. The note gives the line and

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "bifs/decoder/decoder.hpp"
 #include "bifs/scene/traverse.hpp"
 #include "tests/support/bifs_bits.hpp"
@@ -545,6 +547,116 @@ TEST(GpacIssue1970, RouteListOverflowStaysBounded) {
   decoded = decoder.decode_access_unit([&] { out.align(); return out.take(); }(), 2);
   ASSERT_TRUE(decoded) << decoded.error().describe();
   EXPECT_EQ(graph.routes().size(), 1u);
+}
+
+// ---- PROTO expansion ("billion laughs"; found with these tests) ----
+
+constexpr unsigned kBombIdBits = 4;
+
+// SceneReplace declaring P0 [] { Group {} } and P(k) [] { Group { children [ P(k-1) x copies ] } },
+// the scene Group { children [ P(last) x scene_copies ] }. As tests/corrupt/make_corrupt_files.py
+// writes bifs-proto-expansion-bomb.mp4.
+struct ProtoBomb {
+  std::vector<std::uint8_t> au;
+  std::vector<std::vector<std::uint64_t>> after_ids;  // per PROTO, then the scene: after each instance's protoID
+};
+ProtoBomb proto_bomb(std::uint32_t protos, std::uint32_t copies, std::uint32_t scene_copies) {
+  BitWriter out;
+  ProtoBomb bomb;
+  const auto instances = [&](std::uint32_t proto, std::uint32_t count) {
+    bomb.after_ids.emplace_back();
+    for (std::uint32_t copy = 0; copy < count; ++copy) {
+      out.write(0, 1);
+      test::write_proto_instance_header(out, "SF3DNode", proto, kBombIdBits);
+      bomb.after_ids.back().push_back(out.bit_count() - 1);  // before the instance's DEF bit
+      out.write(0b01, 2);  // list mode, no field
+    }
+  };
+  write_scene_replace_header(out);
+  for (std::uint32_t proto = 0; proto < protos; ++proto) {
+    out.write(1, 1);
+    out.write(proto, kBombIdBits);
+    out.write(0b000, 3);  // no interface field, not EXTERNPROTO, no PROTO in the body
+    write_node_header(out, "SFWorldNode", "Group");
+    out.write(0, 1);  // list mode
+    if (proto > 0) {
+      out.write(0b00, 2);  // not the end, not IS
+      out.write(test::field_spec("Group", "children").def_id, test::node_spec("Group").def_bits);
+      out.write(0b01, 2);
+      instances(proto - 1, copies);
+      out.write(1, 1);
+    } else {
+      bomb.after_ids.emplace_back();
+    }
+    out.write(1, 1);
+    out.write(0b0000, 4);  // no more body nodes, no ROUTEs, no quantisation or animation data
+  }
+  out.write(0, 1);
+  write_top_group_children(out);
+  instances(protos - 1, scene_copies);
+  out.write(0b11, 2);
+  out.write(0, 2);
+  out.align();
+  bomb.au = out.take();
+  return bomb;
+}
+
+// The nodes an instance of P(k) makes: itself, its Group, `copies` instances of P(k-1).
+std::uint64_t bomb_instance_nodes(std::uint32_t k, std::uint32_t copies) {
+  return k == 0 ? 2 : 2 + copies * bomb_instance_nodes(k - 1, copies);
+}
+
+// Ten PROTOs of eight instances each (202 bytes) asked for 8^9 bodies: the decoder made 10
+// million nodes (3 GB) before max_node_count stopped it, after 89 s (Debug). Instances are
+// counted before they are made, so it stops at the first one past max_proto_instance_nodes:
+// P0..P5's bodies hold 85,584 nodes, and P6's first instance of P5 would add 74,898.
+TEST(ProtoExpansion, BombIsLimitExceededBeforeItsNodesAreMade) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v2_config(kBombIdBits), graph, context);
+  const ProtoBomb bomb = proto_bomb(10, 8, 1);
+  auto decoded = decoder.decode_access_unit(bomb.au, 1);
+  ASSERT_FALSE(decoded);
+  const systems::Error& error = decoded.error();
+  std::uint64_t held = 0;
+  for (std::uint32_t k = 1; k <= 5; ++k) held += 8 * bomb_instance_nodes(k - 1, 8);
+  ASSERT_EQ(held, 85'584u);
+  EXPECT_EQ(error.code, Errc::LimitExceeded);
+  EXPECT_EQ(error.message, fmt::format("an instance of PROTO Proto5 makes 74898 nodes: PROTO instances would hold {}, "
+                                       "more than {}", held + 74'898, systems::Limits{}.max_proto_instance_nodes));
+  EXPECT_EQ(error.bit_offset, bomb.after_ids[6][0]);
+  EXPECT_EQ(error.context, "BIFS AU 1/command[0]/SceneReplace/PROTO Proto6/Group/children/[0]/Proto5");
+  EXPECT_EQ(graph.nodes_created(), held + 7);  // and the Groups of the seven bodies decoded
+  EXPECT_FALSE(graph.root());
+  EXPECT_EQ(graph.node_count(), 0u);
+}
+
+// Below the budget the same PROTOs decode: P0..P4 and an instance of P4 in the scene.
+TEST(ProtoExpansion, InstancesWithinTheBudgetDecode) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v2_config(kBombIdBits), graph, context);
+  auto decoded = decoder.decode_access_unit(proto_bomb(5, 8, 1).au, 1);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  std::uint64_t bodies = 0;
+  for (std::uint32_t k = 1; k <= 4; ++k) bodies += 8 * bomb_instance_nodes(k - 1, 8);
+  EXPECT_EQ(graph.node_count(), 1 + 5 + bodies + bomb_instance_nodes(4, 8));  // scene Group, body Groups, instances
+  EXPECT_EQ(graph.find_all(test::node_spec("Group").tag).size(), 1 + bomb_instance_nodes(4, 8) / 2);
+}
+
+// Many instances of a PROTO within the budget: the budget is what all live instances hold.
+TEST(ProtoExpansion, ManyInstancesInTheSceneAreLimitExceeded) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v2_config(kBombIdBits), graph, context);
+  const ProtoBomb bomb = proto_bomb(5, 8, 1000);
+  auto decoded = decoder.decode_access_unit(bomb.au, 1);
+  ASSERT_FALSE(decoded);
+  // 10,688 nodes in the bodies, 9,362 an instance: the tenth is refused.
+  EXPECT_EQ(decoded.error().code, Errc::LimitExceeded);
+  EXPECT_EQ(decoded.error().bit_offset, bomb.after_ids[5][9]);
+  EXPECT_EQ(decoded.error().context, "BIFS AU 1/command[0]/SceneReplace/Group/children/[9]/Proto4");
+  EXPECT_EQ(graph.node_count(), 0u);
 }
 
 // ---- gpac/gpac#2058: quantizer state after its node is gone ----

@@ -695,6 +695,46 @@ TEST(Proto, NestedInstancesAndBodyRoutes) {
   EXPECT_TRUE(shallow.create_instance(inner).ok());
 }
 
+// Each instance's nodes are counted before any is made, and only while the instance lives.
+TEST(Proto, InstanceNodesAreCountedBeforeTheyAreMade) {
+  systems::Limits limits;
+  limits.max_proto_instance_nodes = 16;
+  SceneGraph graph(limits);
+  const ProtoPtr box = box_proto(graph);  // an instance is 3 nodes: Box, Transform, Shape
+  // PROTO Twice [] { Group { children [ DEF B Box {} USE B ] } Box {} }: 1 + 1 + 3 + 3 nodes.
+  auto twice = std::make_shared<Proto>();
+  twice->id = 2;
+  twice->name = "Twice";
+  NodePtr shared = graph.create_instance(box).value();
+  const NodePtr group = make(graph, "Group");
+  set(*group, "children", std::vector<NodePtr>{shared, shared});
+  twice->body = {group, graph.create_instance(box).value()};
+  const std::uint64_t made = graph.nodes_created();
+  const NodePtr first = graph.create_instance(twice).value();
+  EXPECT_EQ(graph.nodes_created() - made, 8u);
+
+  const std::uint64_t alive = graph.node_count();
+  const auto refused = graph.create_instance(box);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, Errc::LimitExceeded);
+  EXPECT_EQ(refused.error().message, "an instance of PROTO Box makes 3 nodes: PROTO instances would hold 17, more than 16");
+  EXPECT_EQ(graph.nodes_created(), made + 8);  // nothing made
+  EXPECT_EQ(graph.node_count(), alive);
+
+  twice->body.clear();  // the declaration's two Box instances go: 8 nodes held
+  shared.reset();
+  EXPECT_TRUE(graph.create_instance(box).ok());
+
+  systems::Limits few;
+  few.max_node_count = 4;
+  SceneGraph small(few);
+  const ProtoPtr small_box = box_proto(small);  // 2 nodes alive
+  const auto too_many = small.create_instance(small_box);
+  ASSERT_FALSE(too_many.ok());
+  EXPECT_EQ(too_many.error().message, "an instance of PROTO Box makes 3 nodes: more than 4 nodes");
+  EXPECT_EQ(small.node_count(), 2u);
+}
+
 TEST(Proto, DeclarationsAreChecked) {
   SceneGraph graph;
   const auto broken = [&](auto&& edit) {
