@@ -66,8 +66,8 @@ class BtCommandSink final : public bifs::CommandSink {
  public:
   BtCommandSink(bifs::BtWriter& writer, bifs::BtDumpFramer* framer, const bifs::DefTable*& defs,
                 const bifs::DefTable& graph_defs, const std::vector<bifs::Route>*& routes,
-                const std::vector<bifs::Route>& graph_routes, bool& use_names)
-      : writer_(writer), framer_(framer), defs_(defs), graph_defs_(graph_defs), routes_(routes), graph_routes_(graph_routes),
+                const std::vector<bifs::Route>* scope_routes, bool& use_names)
+      : writer_(writer), framer_(framer), defs_(defs), graph_defs_(graph_defs), routes_(routes), scope_routes_(scope_routes),
         use_names_(use_names) {}
 
   void scene_replace(const bifs::SceneContent& content) override {
@@ -77,7 +77,7 @@ class BtCommandSink final : public bifs::CommandSink {
     use_names_ = content.use_names;  // from now on, also for the scene once it is installed
     writer_.scene_replace(content.protos, content.root, content.routes, framer_ == nullptr || framer_->scene_keyword());
     defs_ = &graph_defs_;
-    routes_ = &graph_routes_;
+    routes_ = scope_routes_;
     after();
   }
   void node_insert(const bifs::Node& parent, bifs::MfPosition position, const bifs::NodePtr& node) override {
@@ -139,8 +139,8 @@ class BtCommandSink final : public bifs::CommandSink {
   bifs::BtDumpFramer* framer_;
   const bifs::DefTable*& defs_;
   const bifs::DefTable& graph_defs_;
-  const std::vector<bifs::Route>*& routes_;
-  const std::vector<bifs::Route>& graph_routes_;
+  const std::vector<bifs::Route>*& routes_;  // NULL: the graph's
+  const std::vector<bifs::Route>* scope_routes_;
   bool& use_names_;
 };
 
@@ -241,27 +241,29 @@ int run_scene(const SceneOptions& options) {
   // Conditional buffers are printed by decoding them where their node is written.
   bifs::Decoder* current_decoder = nullptr;
   const bifs::DefTable* current_defs = &graph.defs();
-  const std::vector<bifs::Route>* current_routes = &graph.routes();
+  const std::vector<bifs::Route>* current_routes = nullptr;  // NULL: the graph's, as they are then
   bool use_names = graph.use_names();
   bifs::BtWriterOptions writer_options;
   writer_options.find_node = [&](std::uint32_t id) { return current_defs->find_by_id(id); };
   writer_options.command_buffer = [&](bifs::BtWriter& out, const bifs::CommandBuffer& buffer) {
     if (current_decoder == nullptr) return;
     bifs::DefTable defs = *current_defs;
-    std::vector<bifs::Route> routes = *current_routes;
+    std::vector<bifs::Route> routes = current_routes != nullptr
+                                          ? *current_routes
+                                          : std::vector<bifs::Route>(graph.routes().begin(), graph.routes().end());
     if (const bifs::Proto* proto = out.current_proto()) {
       defs = proto_body_defs(*proto);
       routes = proto->routes;
     }
     const bifs::DefTable* nested_defs = &defs;
     const std::vector<bifs::Route>* nested_routes = &routes;
-    BtCommandSink nested(out, nullptr, nested_defs, defs, nested_routes, routes, use_names);
+    BtCommandSink nested(out, nullptr, nested_defs, defs, nested_routes, &routes, use_names);
     auto described = current_decoder->describe_command_buffer(buffer.bytes, defs, routes, use_names, nested);
     if (!described) std::fprintf(stderr, "m4face scene: %s\n", described.error().describe().c_str());
   };
   bifs::BtWriter writer(writer_options);
   bifs::BtDumpFramer framer(writer, unsigned(decoders.size()), od_streams);
-  BtCommandSink sink(writer, &framer, current_defs, graph.defs(), current_routes, graph.routes(), use_names);
+  BtCommandSink sink(writer, &framer, current_defs, graph.defs(), current_routes, nullptr, use_names);
   const bool dump_commands = options.commands && options.format == "bt";
   if (dump_commands) {
     if (auto iod = demuxer->initial_object_descriptor()) writer.raw(bt_object_descriptor(*iod, 0) + "\n");

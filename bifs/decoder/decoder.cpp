@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <optional>
+#include <unordered_set>
 
 #include <fmt/format.h>
 
@@ -264,7 +265,7 @@ class FrameDecoder {
   void flush_trace() {
     if (held_trace_.empty()) return;
     if (apply_) {
-      trace_held_buffers(0, graph_.defs(), graph_.routes());
+      trace_held_buffers(0, graph_.defs(), std::vector<Route>(graph_.routes().begin(), graph_.routes().end()));
     } else {
       trace_held_buffers(0, *defs_, *routes_);
     }
@@ -380,13 +381,16 @@ class FrameDecoder {
     return applied(graph_.replace_scene(std::move(content)));
   }
 
+  // VRML97 §4.10.2: a second unnamed route along the same path is ignored, as GPAC does.
   Result<void> route_list(std::vector<Route>& routes) {
+    std::unordered_set<RoutePath, RoutePath::Hash> paths;
+    for (const Route& route : routes) paths.insert(route.path());
     const auto add = [&]() -> Result<void> {
       if (routes.size() >= context_.limits().max_route_count) {
         return error(Errc::LimitExceeded, fmt::format("more than {} ROUTEs", context_.limits().max_route_count));
       }
       M4F_TRY_ASSIGN(auto route, read_route());
-      add_unless_redundant(routes, std::move(route));
+      if (paths.insert(route.path()).second || route.id != 0) routes.push_back(std::move(route));
       return {};
     };
     if (read(1, "isList") != 0) {
@@ -400,13 +404,6 @@ class FrameDecoder {
     }
     if (in_.failed()) return truncated("the ROUTE list");
     return {};
-  }
-
-  // VRML97 §4.10.2: a second unnamed route along the same path is ignored, as GPAC does.
-  static void add_unless_redundant(std::vector<Route>& routes, Route route) {
-    if (route.id == 0 && std::any_of(routes.begin(), routes.end(), [&](const Route& r) { return r.same_path(route); }))
-      return;
-    routes.push_back(std::move(route));
   }
 
   Result<Route> read_route() {

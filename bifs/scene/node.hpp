@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -46,6 +47,21 @@ struct FieldInfo {
   const FieldSpec* spec;  // nullptr for run-time declared fields
 };
 
+// The two ends of a ROUTE: routes along the same path are redundant (VRML97 §4.10.2).
+struct RoutePath {
+  const Node* from = nullptr;
+  std::uint16_t from_field = 0;
+  const Node* to = nullptr;
+  std::uint16_t to_field = 0;
+  bool operator==(const RoutePath&) const = default;
+  struct Hash {
+    std::size_t operator()(const RoutePath& path) const {
+      const std::hash<const Node*> node;
+      return (node(path.from) * 31 + node(path.to)) * 31 + ((std::size_t(path.from_field) << 16) | path.to_field);
+    }
+  };
+};
+
 // A ROUTE (VRML97 §4.10): an eventOut/exposedField of `from` to an eventIn/exposedField of `to`.
 // Field numbers are node field indices (the ALL id for table nodes); the decoder converts the
 // coded OUT/IN ids. `id` 0 is a route that was not DEF'd (isDEF = 0).
@@ -56,9 +72,7 @@ struct Route {
   std::uint16_t from_field = 0;
   NodePtr to;
   std::uint16_t to_field = 0;
-  bool same_path(const Route& other) const {
-    return from == other.from && from_field == other.from_field && to == other.to && to_field == other.to_field;
-  }
+  RoutePath path() const { return {from.get(), from_field, to.get(), to_field}; }
 };
 
 // A PROTO body field that IS a PROTO interface field (VRML97 §4.8.3).

@@ -240,7 +240,7 @@ Result<void> SceneGraph::replace_scene(SceneContent content) {
   defs_ = std::move(content.defs);
   protos_ = std::move(content.protos);
   deleted_protos_.clear();
-  routes_ = std::move(content.routes);
+  set_routes(std::move(content.routes));
   use_names_ = content.use_names;
   ++generation_;
   return {};
@@ -434,7 +434,39 @@ void SceneGraph::substitute(const NodePtr& old_node, const NodePtr& replacement,
 }
 
 void SceneGraph::drop_routes_of(const Node* node) {
-  std::erase_if(routes_, [&](const Route& route) { return route.from.get() == node || route.to.get() == node; });
+  for (auto route = routes_.begin(); route != routes_.end();)
+    route = route->from.get() == node || route->to.get() == node ? erase_route(route) : std::next(route);
+}
+
+void SceneGraph::index_route(RouteIterator route) {
+  const auto enter = [&](RouteKey& key) {
+    if (key.count++ == 0) key.first = route;
+  };
+  if (route->id != 0) enter(route_ids_[route->id]);
+  if (!route->name.empty()) enter(route_names_[route->name]);
+  ++route_paths_[route->path()];
+}
+
+SceneGraph::RouteIterator SceneGraph::erase_route(RouteIterator route) {
+  // Only an ID or name that a SceneReplace listed twice has another route to find.
+  const auto leave = [&](auto& index, const auto& key, auto same) {
+    const auto found = index.find(key);
+    if (--found->second.count == 0) index.erase(found);
+    else if (found->second.first == route) found->second.first = std::find_if(std::next(route), routes_.end(), same);
+  };
+  if (route->id != 0) leave(route_ids_, route->id, [&](const Route& other) { return other.id == route->id; });
+  if (!route->name.empty()) leave(route_names_, route->name, [&](const Route& other) { return other.name == route->name; });
+  const auto path = route_paths_.find(route->path());
+  if (--path->second == 0) route_paths_.erase(path);
+  return routes_.erase(route);
+}
+
+void SceneGraph::set_routes(std::vector<Route> routes) {
+  routes_.clear();
+  route_ids_.clear();
+  route_names_.clear();
+  route_paths_.clear();
+  for (Route& route : routes) index_route(routes_.insert(routes_.end(), std::move(route)));
 }
 
 void SceneGraph::delete_node(const NodePtr& node) {
@@ -509,41 +541,44 @@ Result<void> SceneGraph::add_route(Route route) {
     return make_error(Errc::LimitExceeded, fmt::format("more than {} ROUTEs", limits_.max_route_count));
   M4F_TRY(check_route(route));
   // VRML97 §4.10.2: redundant routing is ignored (GPAC gf_sg_route_new returns the existing route).
-  if (route.id == 0 && std::any_of(routes_.begin(), routes_.end(), [&](const Route& r) { return r.same_path(route); }))
-    return {};
-  if (route.id != 0 && find_route(route.id))
+  if (route.id == 0 && route_paths_.contains(route.path())) return {};
+  if (route.id != 0 && route_ids_.contains(route.id))
     return make_error(Errc::Invalid, fmt::format("ROUTE id {} is already defined", route.id));
-  if (!route.name.empty() && find_route(route.name))
+  if (!route.name.empty() && route_names_.contains(route.name))
     return make_error(Errc::Invalid, fmt::format("ROUTE name '{}' is already defined", route.name));
-  routes_.push_back(std::move(route));
+  index_route(routes_.insert(routes_.end(), std::move(route)));
   return {};
 }
 
 Result<void> SceneGraph::replace_route(std::uint32_t id, NodePtr from, std::uint16_t from_field, NodePtr to,
                                        std::uint16_t to_field) {
-  const auto found = std::find_if(routes_.begin(), routes_.end(), [&](const Route& r) { return r.id == id; });
-  if (id == 0 || found == routes_.end())
-    return make_error(Errc::Invalid, fmt::format("RouteReplace: unknown ROUTE id {}", id));
-  Route route{id, found->name, std::move(from), from_field, std::move(to), to_field};
+  const auto found = id == 0 ? route_ids_.end() : route_ids_.find(id);
+  if (found == route_ids_.end()) return make_error(Errc::Invalid, fmt::format("RouteReplace: unknown ROUTE id {}", id));
+  Route& current = *found->second.first;
+  Route route{id, current.name, std::move(from), from_field, std::move(to), to_field};
   M4F_TRY(check_route(route));
-  *found = std::move(route);
+  const auto path = route_paths_.find(current.path());
+  if (--path->second == 0) route_paths_.erase(path);
+  ++route_paths_[route.path()];
+  current = std::move(route);
   return {};
 }
 
 Result<void> SceneGraph::delete_route(std::uint32_t id) {
-  const auto erased = std::erase_if(routes_, [&](const Route& r) { return id != 0 && r.id == id; });
-  if (erased == 0) return make_error(Errc::Invalid, fmt::format("RouteDelete: unknown ROUTE id {}", id));
+  const auto found = id == 0 ? route_ids_.end() : route_ids_.find(id);
+  if (found == route_ids_.end()) return make_error(Errc::Invalid, fmt::format("RouteDelete: unknown ROUTE id {}", id));
+  for (std::size_t left = found->second.count; left > 0; --left) erase_route(route_ids_.at(id).first);
   return {};
 }
 
 const Route* SceneGraph::find_route(std::uint32_t id) const {
-  const auto found = std::find_if(routes_.begin(), routes_.end(), [&](const Route& r) { return r.id == id; });
-  return id == 0 || found == routes_.end() ? nullptr : &*found;
+  const auto found = id == 0 ? route_ids_.end() : route_ids_.find(id);
+  return found == route_ids_.end() ? nullptr : &*found->second.first;
 }
 
 const Route* SceneGraph::find_route(std::string_view name) const {
-  const auto found = std::find_if(routes_.begin(), routes_.end(), [&](const Route& r) { return r.name == name; });
-  return name.empty() || found == routes_.end() ? nullptr : &*found;
+  const auto found = name.empty() ? route_names_.end() : route_names_.find(name);
+  return found == route_names_.end() ? nullptr : &*found->second.first;
 }
 
 Result<void> check_proto(const Proto& proto) {

@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <list>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -140,14 +142,15 @@ class SceneGraph {
 
   // ROUTEs. A route must go from an eventOut/exposedField to an eventIn/exposedField of the same
   // type (VRML97 §4.10.2), both nodes non-NULL; a non-zero id must be new (Invalid otherwise).
-  // Past Limits::max_route_count routes, add_route is LimitExceeded.
+  // Past Limits::max_route_count routes, add_route is LimitExceeded. Routes are indexed by ID,
+  // name and path: adding, finding, replacing and deleting one take constant time.
   systems::Result<void> add_route(Route route);
   systems::Result<void> replace_route(std::uint32_t id, NodePtr from, std::uint16_t from_field, NodePtr to,
                                       std::uint16_t to_field);
-  systems::Result<void> delete_route(std::uint32_t id);
-  const Route* find_route(std::uint32_t id) const;
+  systems::Result<void> delete_route(std::uint32_t id);  // every route with that ID
+  const Route* find_route(std::uint32_t id) const;  // the first one added
   const Route* find_route(std::string_view name) const;
-  const std::vector<Route>& routes() const { return routes_; }
+  const std::list<Route>& routes() const { return routes_; }  // in the order they were added
 
   // PROTO declarations (bifs.md §3 PROTOlist, extended updates 0-2). add_proto checks the
   // declaration (check_proto) and that its id and name are new.
@@ -190,6 +193,16 @@ class SceneGraph {
   // from the root, notifying each changed field; `erase_from_lists` removes MF items instead.
   void substitute(const NodePtr& old_node, const NodePtr& replacement, bool erase_from_lists);
   void drop_routes_of(const Node* node);
+  // The route indexes; a SceneReplace may list one ID or name twice, so each entry is the first
+  // route with it and how many routes have it.
+  using RouteIterator = std::list<Route>::iterator;
+  struct RouteKey {
+    RouteIterator first;
+    std::size_t count = 0;
+  };
+  void index_route(RouteIterator route);
+  RouteIterator erase_route(RouteIterator route);  // returns the route after it
+  void set_routes(std::vector<Route> routes);
   void notify(Node& node, std::size_t field);
   static void forget_event(Node& node, std::size_t field);
   static void notify_sink(void* graph, Node& node, std::size_t field);
@@ -198,7 +211,10 @@ class SceneGraph {
   std::shared_ptr<Node::Counter> counter_;
   NodePtr root_;
   DefTable defs_;
-  std::vector<Route> routes_;
+  std::list<Route> routes_;
+  std::unordered_map<std::uint32_t, RouteKey> route_ids_;
+  std::map<std::string, RouteKey, std::less<>> route_names_;
+  std::unordered_map<RoutePath, std::size_t, RoutePath::Hash> route_paths_;  // how many take each path
   std::vector<ProtoPtr> protos_;
   std::vector<ProtoPtr> deleted_protos_;  // at most one per id
   bool use_names_ = false;

@@ -134,7 +134,9 @@ std::string BtWriter::route_ref(std::uint32_t id, std::string_view name) {
 
 // --- scenes ---
 
-void BtWriter::write_scene(const SceneGraph& graph) { write_scene(graph.protos(), graph.root(), graph.routes()); }
+void BtWriter::write_scene(const SceneGraph& graph) {
+  write_scene(graph.protos(), graph.root(), std::vector<Route>(graph.routes().begin(), graph.routes().end()));
+}
 
 void BtWriter::write_scene(const std::vector<ProtoPtr>& protos, const NodePtr& root, const std::vector<Route>& routes) {
   write_protos(protos);

@@ -507,7 +507,7 @@ TEST(CorpusFaceApi, Face7ManyFapsRoutesAndEdits) {
     check.node(fap_b, "FAP", {{"open_jaw", 0}});
     check.node(faces[2], "Face", {{"fap", fap_a}});  // USE FAPA: the same node
 
-    const auto& routes = scene->graph.routes();
+    const std::vector<bifs::Route> routes(scene->graph.routes().begin(), scene->graph.routes().end());
     ASSERT_EQ(routes.size(), 2u);
     const std::pair<std::string_view, std::string_view> ends[] = {{"open_jaw", "open_jaw"}, {"head_roll", "head_yaw"}};
     for (std::size_t i = 0; i < routes.size(); ++i) {

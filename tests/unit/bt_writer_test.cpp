@@ -533,7 +533,7 @@ TEST(BtDumpFramer, OdFirstQuirkAndPseudoAtZero) {
     framer.begin_au(true, 0, true, 1);
     framer.before_command(BtDumpFramer::Command::SceneReplace);
     EXPECT_FALSE(framer.scene_keyword());
-    writer.scene_replace({}, group, graph.routes(), framer.scene_keyword());
+    writer.scene_replace({}, group, {graph.routes().begin(), graph.routes().end()}, framer.scene_keyword());
     framer.after_command();
     framer.before_command(BtDumpFramer::Command::Other);
     writer.field_replace(*timer, index_of(*timer, "loop"), true);
@@ -676,7 +676,7 @@ TEST(BtWriterCorpus, Face5CommandsAfterTheScene) {
   BtDumpFramer framer(writer, 1, 0);
   framer.begin_au(true, 0, true, 1);
   framer.before_command(BtDumpFramer::Command::SceneReplace);
-  writer.scene_replace(graph.protos(), graph.root(), graph.routes(), framer.scene_keyword());
+  writer.scene_replace(graph.protos(), graph.root(), {graph.routes().begin(), graph.routes().end()}, framer.scene_keyword());
   framer.after_command();
   framer.end_au();
   framer.begin_au(true, 500, false, 1);

@@ -554,6 +554,46 @@ TEST(SceneGraph, Routes) {
   EXPECT_EQ(graph.routes().size(), 2u);
 }
 
+// The ID, name and path indexes follow every change, also for an ID or name a SceneReplace lists
+// twice (the first route added is the one found; RouteDelete removes all).
+TEST(SceneGraph, RouteIndexes) {
+  SceneGraph graph;
+  const NodePtr mover = make(graph, "PositionInterpolator"), target = make(graph, "Transform");
+  const auto out = std::uint16_t(index_of(*mover, "value_changed"));
+  const auto to = [&](std::string_view name) { return std::uint16_t(index_of(*target, name)); };
+  SceneContent content{make(graph, "Group"), {}, {}, {}, false};
+  content.routes = {{1, "A", mover, out, target, to("translation")},
+                    {1, "", mover, out, target, to("center")},
+                    {2, "A", mover, out, target, to("scale")},
+                    {3, "C", mover, out, target, to("scale")}};
+  ASSERT_TRUE(graph.replace_scene(std::move(content)).ok());
+  EXPECT_EQ(graph.find_route(1)->to_field, to("translation"));
+  EXPECT_EQ(graph.find_route("A")->id, 1u);
+  ASSERT_TRUE(graph.delete_route(1).ok());
+  EXPECT_EQ(graph.routes().size(), 2u);
+  EXPECT_EQ(graph.find_route(1), nullptr);
+  EXPECT_EQ(graph.find_route("A")->id, 2u);
+  EXPECT_TRUE(graph.add_route({1, "", mover, out, target, to("center")}).ok());  // the ID is free again
+
+  // An unnamed route is redundant while some route takes its path.
+  EXPECT_TRUE(graph.add_route({0, "", mover, out, target, to("scale")}).ok());
+  EXPECT_EQ(graph.routes().size(), 3u);
+  ASSERT_TRUE(graph.replace_route(2, mover, out, target, to("translation")).ok());
+  EXPECT_TRUE(graph.add_route({0, "", mover, out, target, to("scale")}).ok());  // C still takes it
+  EXPECT_EQ(graph.routes().size(), 3u);
+  ASSERT_TRUE(graph.delete_route(3).ok());
+  EXPECT_TRUE(graph.add_route({0, "", mover, out, target, to("scale")}).ok());
+  EXPECT_TRUE(graph.add_route({0, "", mover, out, target, to("translation")}).ok());  // A (ID 2) takes it
+  ASSERT_EQ(graph.routes().size(), 3u);
+  EXPECT_EQ(graph.routes().back().id, 0u);
+
+  graph.delete_node(target);  // its routes go, and their entries
+  EXPECT_TRUE(graph.routes().empty());
+  EXPECT_EQ(graph.find_route(2), nullptr);
+  EXPECT_EQ(graph.find_route("A"), nullptr);
+  EXPECT_FALSE(graph.delete_route(1).ok());
+}
+
 // PROTO Box [ exposedField SFVec3f size 2 2 2 ] { Transform { scale IS size children [ Shape {} ] } }
 ProtoPtr box_proto(SceneGraph& graph, std::uint32_t id = 1) {
   auto proto = std::make_shared<Proto>();
