@@ -673,6 +673,9 @@ class FrameDecoder {
     if (sink_ != nullptr) sink_->multiple_replace(*target, values);
     if (!apply_) return {};
     for (auto& [index, value] : values) M4F_TRY(applied(graph_.set_field(*target, index, std::move(value))));
+    // GPAC's GlobalQuantizer is the node itself: an edit quantises the next command already
+    // (docs/DECISIONS.md D12).
+    if (target == global_quantizer_) quant_.set_global(QuantizationParameters::from_node(*target));
     return {};
   }
 

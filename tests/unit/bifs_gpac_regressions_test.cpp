@@ -785,6 +785,48 @@ TEST(GpacIssue2058, QuantizerOutlivesItsReplacement) {
   EXPECT_EQ(translation(graph), dequantized({2, 1, 0}));
 }
 
+// docs/DECISIONS.md D12: a MultipleReplace of the GlobalQuantizer's node (the one command that
+// can reach a QP's fields, which have DEF ids only) quantises the next command of the same AU, as
+// in GPAC, where the QP in use is the node itself; before, only the next AU saw it.
+TEST(GlobalQuantizer, AnEditAppliesFromTheNextCommand) {
+  SceneGraph graph;
+  systems::ParseContext context;
+  Decoder decoder(v1_config(kNodeIdBits), graph, context);
+  ASSERT_TRUE(decoder.decode_access_unit(transform_scene(), 1));
+  constexpr unsigned kEditedBits = 3;
+  const auto translation_on = [](BitWriter& out, std::array<std::uint32_t, 3> q) {
+    write_translation_replace(out);
+    for (const std::uint32_t component : q) out.write(component, kEditedBits);
+  };
+  const auto dequantized_on = [](std::array<std::uint32_t, 3> q) {
+    return Vec3f{inverse_quantize(-1, 1, kEditedBits, q[0]), inverse_quantize(-1, 1, kEditedBits, q[1]),
+                 inverse_quantize(-1, 1, kEditedBits, q[2])};
+  };
+
+  BitWriter out;
+  write_global_quantizer(out, kQpId, kQpBits);
+  out.write(1, 1);
+  out.write(0, 2);  // Insert, an extended update: MultipleReplace of Q
+  out.write(1, 2);
+  out.write(4, 8);
+  out.write(kQpId - 1, kNodeIdBits);
+  out.write(0, 1);  // list mode
+  write_list_field(out, "QuantizationParameter", "position3DNbBits");
+  out.write(kEditedBits, test::field_spec("QuantizationParameter", "position3DNbBits").quant13_bits);
+  out.write(1, 1);
+  out.write(1, 1);
+  translation_on(out, {7, 0, 5});
+  auto decoded = decoder.decode_access_unit(end_frame(out), 2);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(*graph.find_by_id(kQpId)->get_if<std::int32_t>("position3DNbBits"), std::int32_t(kEditedBits));
+  EXPECT_EQ(translation(graph), dequantized_on({7, 0, 5}));
+
+  translation_on(out, {1, 6, 2});  // and the next AUs
+  decoded = decoder.decode_access_unit(end_frame(out), 3);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(translation(graph), dequantized_on({1, 6, 2}));
+}
+
 // A QP whose list fails to decode is dropped with the list; neither a later AU, nor a sibling
 // after an inner list that held a QP, may be decoded with it (GPAC's stale ActiveQP).
 TEST(GpacIssue2058, QuantizerOfAFailedListIsNotUsedLater) {
