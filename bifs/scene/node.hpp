@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -46,6 +47,21 @@ struct FieldInfo {
   const FieldSpec* spec;  // nullptr for run-time declared fields
 };
 
+// The two ends of a ROUTE: routes along the same path are redundant (VRML97 §4.10.2).
+struct RoutePath {
+  const Node* from = nullptr;
+  std::uint16_t from_field = 0;
+  const Node* to = nullptr;
+  std::uint16_t to_field = 0;
+  bool operator==(const RoutePath&) const = default;
+  struct Hash {
+    std::size_t operator()(const RoutePath& path) const {
+      const std::hash<const Node*> node;
+      return (node(path.from) * 31 + node(path.to)) * 31 + ((std::size_t(path.from_field) << 16) | path.to_field);
+    }
+  };
+};
+
 // A ROUTE (VRML97 §4.10): an eventOut/exposedField of `from` to an eventIn/exposedField of `to`.
 // Field numbers are node field indices (the ALL id for table nodes); the decoder converts the
 // coded OUT/IN ids. `id` 0 is a route that was not DEF'd (isDEF = 0).
@@ -56,9 +72,7 @@ struct Route {
   std::uint16_t from_field = 0;
   NodePtr to;
   std::uint16_t to_field = 0;
-  bool same_path(const Route& other) const {
-    return from == other.from && from_field == other.from_field && to == other.to && to_field == other.to_field;
-  }
+  RoutePath path() const { return {from.get(), from_field, to.get(), to_field}; }
 };
 
 // A PROTO body field that IS a PROTO interface field (VRML97 §4.8.3).
@@ -90,10 +104,12 @@ class Node {
   struct Key {};  // nodes are created by SceneGraph only, which counts them against Limits
 
  public:
-  // Live nodes of one graph, for Limits::max_node_count; shared, so it outlives the graph if
+  // Live nodes of one graph, for Limits::max_node_count, and those of them made by PROTO
+  // instantiation, for Limits::max_proto_instance_nodes; shared, so it outlives the graph if
   // nodes do.
   struct Counter {
     std::uint64_t live = 0;
+    std::uint64_t instanced = 0;
   };
   Node(Key, const NodeSpec& spec, std::shared_ptr<Counter> counter);
   Node(Key, ProtoPtr proto, std::shared_ptr<Counter> counter);
@@ -185,6 +201,7 @@ class Node {
   std::vector<FieldDecl> script_fields_;
   std::unique_ptr<Instance> instance_;
   std::shared_ptr<Counter> counter_;
+  bool instanced_ = false;  // counted in Counter::instanced
 };
 
 // Calls f(child) for each non-NULL child of `node` in field order (ALL ids, then MF order); for a

@@ -64,6 +64,24 @@ std::vector<NodePtr> collect(const std::vector<NodePtr>& roots, Walk walk) {
   return order;
 }
 
+// The nodes instantiate() makes for `proto`: the instance, a copy of each distinct body node
+// (DEF/USE sharing is kept), and for each instance in the body its own instance's nodes. Saturates
+// at 2^62; past `max_nesting` it stops counting, and instantiate() refuses the nesting.
+std::uint64_t instance_size(const Proto& proto, std::unordered_map<const Proto*, std::uint64_t>& sizes,
+                            std::uint32_t nesting, std::uint32_t max_nesting) {
+  constexpr std::uint64_t kSaturated = std::uint64_t{1} << 62;
+  if (const auto found = sizes.find(&proto); found != sizes.end()) return found->second;
+  std::uint64_t size = 1;
+  for (const NodePtr& node : collect(proto.body, Walk::Fields)) {
+    const std::uint64_t made = !node->is_proto_instance() ? 1
+                               : nesting < max_nesting    ? instance_size(*node->proto(), sizes, nesting + 1, max_nesting)
+                                                          : 0;
+    size = std::min(size + made, kSaturated);
+  }
+  sizes.emplace(&proto, size);
+  return size;
+}
+
 bool can_send(EventKind event) { return event == EventKind::EventOut || event == EventKind::ExposedField; }
 bool can_receive(EventKind event) { return event == EventKind::EventIn || event == EventKind::ExposedField; }
 
@@ -116,7 +134,22 @@ Result<NodePtr> SceneGraph::create_node(std::string_view type_name) {
 
 Result<NodePtr> SceneGraph::create_instance(const ProtoPtr& proto) {
   if (!proto) detail::precondition_failed("create_instance needs a PROTO");
+  // Counted before anything is made: PROTOs whose bodies instantiate PROTOs grow exponentially.
+  std::unordered_map<const Proto*, std::uint64_t> sizes;
+  const std::uint64_t size = instance_size(*proto, sizes, 0, limits_.max_proto_nesting);
+  if (counter_->instanced + size > limits_.max_proto_instance_nodes)
+    return make_error(Errc::LimitExceeded,
+                      fmt::format("an instance of PROTO {} makes {} nodes: PROTO instances would hold {}, more than {}",
+                                  proto->name, size, counter_->instanced + size, limits_.max_proto_instance_nodes));
+  if (counter_->live + size > limits_.max_node_count)
+    return make_error(Errc::LimitExceeded, fmt::format("an instance of PROTO {} makes {} nodes: more than {} nodes",
+                                                       proto->name, size, limits_.max_node_count));
   return instantiate(proto, 0, 0);
+}
+
+void SceneGraph::count_instanced(Node& node) {
+  node.instanced_ = true;
+  ++counter_->instanced;
 }
 
 Result<NodePtr> SceneGraph::instantiate(const ProtoPtr& proto, std::uint32_t nesting, std::uint32_t depth) {
@@ -127,6 +160,7 @@ Result<NodePtr> SceneGraph::instantiate(const ProtoPtr& proto, std::uint32_t nes
     return make_error(Errc::LimitExceeded, fmt::format("more than {} nodes", limits_.max_node_count));
   auto instance = std::make_shared<Node>(Node::Key{}, proto, counter_);
   own(instance);
+  count_instanced(*instance);
   std::unordered_map<const Node*, NodePtr> copies;
   for (const NodePtr& body_node : proto->body) {
     M4F_TRY_ASSIGN(NodePtr copy, clone(body_node, copies, nesting, depth));
@@ -174,6 +208,7 @@ Result<NodePtr> SceneGraph::clone(const NodePtr& original, std::unordered_map<co
     M4F_TRY_ASSIGN(copy, instantiate(original->proto(), nesting + 1, depth + 1));
   } else {
     M4F_TRY_ASSIGN(copy, create_node(original->tag()));
+    count_instanced(*copy);
     copy->script_fields_ = original->script_fields_;
   }
   copy->id_ = original->id_;  // the body's own DEF scope, never entered in the scene's table
@@ -205,7 +240,7 @@ Result<void> SceneGraph::replace_scene(SceneContent content) {
   defs_ = std::move(content.defs);
   protos_ = std::move(content.protos);
   deleted_protos_.clear();
-  routes_ = std::move(content.routes);
+  set_routes(std::move(content.routes));
   use_names_ = content.use_names;
   ++generation_;
   return {};
@@ -399,7 +434,39 @@ void SceneGraph::substitute(const NodePtr& old_node, const NodePtr& replacement,
 }
 
 void SceneGraph::drop_routes_of(const Node* node) {
-  std::erase_if(routes_, [&](const Route& route) { return route.from.get() == node || route.to.get() == node; });
+  for (auto route = routes_.begin(); route != routes_.end();)
+    route = route->from.get() == node || route->to.get() == node ? erase_route(route) : std::next(route);
+}
+
+void SceneGraph::index_route(RouteIterator route) {
+  const auto enter = [&](RouteKey& key) {
+    if (key.count++ == 0) key.first = route;
+  };
+  if (route->id != 0) enter(route_ids_[route->id]);
+  if (!route->name.empty()) enter(route_names_[route->name]);
+  ++route_paths_[route->path()];
+}
+
+SceneGraph::RouteIterator SceneGraph::erase_route(RouteIterator route) {
+  // Only an ID or name that a SceneReplace listed twice has another route to find.
+  const auto leave = [&](auto& index, const auto& key, auto same) {
+    const auto found = index.find(key);
+    if (--found->second.count == 0) index.erase(found);
+    else if (found->second.first == route) found->second.first = std::find_if(std::next(route), routes_.end(), same);
+  };
+  if (route->id != 0) leave(route_ids_, route->id, [&](const Route& other) { return other.id == route->id; });
+  if (!route->name.empty()) leave(route_names_, route->name, [&](const Route& other) { return other.name == route->name; });
+  const auto path = route_paths_.find(route->path());
+  if (--path->second == 0) route_paths_.erase(path);
+  return routes_.erase(route);
+}
+
+void SceneGraph::set_routes(std::vector<Route> routes) {
+  routes_.clear();
+  route_ids_.clear();
+  route_names_.clear();
+  route_paths_.clear();
+  for (Route& route : routes) index_route(routes_.insert(routes_.end(), std::move(route)));
 }
 
 void SceneGraph::delete_node(const NodePtr& node) {
@@ -474,41 +541,44 @@ Result<void> SceneGraph::add_route(Route route) {
     return make_error(Errc::LimitExceeded, fmt::format("more than {} ROUTEs", limits_.max_route_count));
   M4F_TRY(check_route(route));
   // VRML97 §4.10.2: redundant routing is ignored (GPAC gf_sg_route_new returns the existing route).
-  if (route.id == 0 && std::any_of(routes_.begin(), routes_.end(), [&](const Route& r) { return r.same_path(route); }))
-    return {};
-  if (route.id != 0 && find_route(route.id))
+  if (route.id == 0 && route_paths_.contains(route.path())) return {};
+  if (route.id != 0 && route_ids_.contains(route.id))
     return make_error(Errc::Invalid, fmt::format("ROUTE id {} is already defined", route.id));
-  if (!route.name.empty() && find_route(route.name))
+  if (!route.name.empty() && route_names_.contains(route.name))
     return make_error(Errc::Invalid, fmt::format("ROUTE name '{}' is already defined", route.name));
-  routes_.push_back(std::move(route));
+  index_route(routes_.insert(routes_.end(), std::move(route)));
   return {};
 }
 
 Result<void> SceneGraph::replace_route(std::uint32_t id, NodePtr from, std::uint16_t from_field, NodePtr to,
                                        std::uint16_t to_field) {
-  const auto found = std::find_if(routes_.begin(), routes_.end(), [&](const Route& r) { return r.id == id; });
-  if (id == 0 || found == routes_.end())
-    return make_error(Errc::Invalid, fmt::format("RouteReplace: unknown ROUTE id {}", id));
-  Route route{id, found->name, std::move(from), from_field, std::move(to), to_field};
+  const auto found = id == 0 ? route_ids_.end() : route_ids_.find(id);
+  if (found == route_ids_.end()) return make_error(Errc::Invalid, fmt::format("RouteReplace: unknown ROUTE id {}", id));
+  Route& current = *found->second.first;
+  Route route{id, current.name, std::move(from), from_field, std::move(to), to_field};
   M4F_TRY(check_route(route));
-  *found = std::move(route);
+  const auto path = route_paths_.find(current.path());
+  if (--path->second == 0) route_paths_.erase(path);
+  ++route_paths_[route.path()];
+  current = std::move(route);
   return {};
 }
 
 Result<void> SceneGraph::delete_route(std::uint32_t id) {
-  const auto erased = std::erase_if(routes_, [&](const Route& r) { return id != 0 && r.id == id; });
-  if (erased == 0) return make_error(Errc::Invalid, fmt::format("RouteDelete: unknown ROUTE id {}", id));
+  const auto found = id == 0 ? route_ids_.end() : route_ids_.find(id);
+  if (found == route_ids_.end()) return make_error(Errc::Invalid, fmt::format("RouteDelete: unknown ROUTE id {}", id));
+  for (std::size_t left = found->second.count; left > 0; --left) erase_route(route_ids_.at(id).first);
   return {};
 }
 
 const Route* SceneGraph::find_route(std::uint32_t id) const {
-  const auto found = std::find_if(routes_.begin(), routes_.end(), [&](const Route& r) { return r.id == id; });
-  return id == 0 || found == routes_.end() ? nullptr : &*found;
+  const auto found = id == 0 ? route_ids_.end() : route_ids_.find(id);
+  return found == route_ids_.end() ? nullptr : &*found->second.first;
 }
 
 const Route* SceneGraph::find_route(std::string_view name) const {
-  const auto found = std::find_if(routes_.begin(), routes_.end(), [&](const Route& r) { return r.name == name; });
-  return name.empty() || found == routes_.end() ? nullptr : &*found;
+  const auto found = name.empty() ? route_names_.end() : route_names_.find(name);
+  return found == route_names_.end() ? nullptr : &*found->second.first;
 }
 
 Result<void> check_proto(const Proto& proto) {

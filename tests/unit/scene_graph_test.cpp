@@ -554,6 +554,46 @@ TEST(SceneGraph, Routes) {
   EXPECT_EQ(graph.routes().size(), 2u);
 }
 
+// The ID, name and path indexes follow every change, also for an ID or name a SceneReplace lists
+// twice (the first route added is the one found; RouteDelete removes all).
+TEST(SceneGraph, RouteIndexes) {
+  SceneGraph graph;
+  const NodePtr mover = make(graph, "PositionInterpolator"), target = make(graph, "Transform");
+  const auto out = std::uint16_t(index_of(*mover, "value_changed"));
+  const auto to = [&](std::string_view name) { return std::uint16_t(index_of(*target, name)); };
+  SceneContent content{make(graph, "Group"), {}, {}, {}, false};
+  content.routes = {{1, "A", mover, out, target, to("translation")},
+                    {1, "", mover, out, target, to("center")},
+                    {2, "A", mover, out, target, to("scale")},
+                    {3, "C", mover, out, target, to("scale")}};
+  ASSERT_TRUE(graph.replace_scene(std::move(content)).ok());
+  EXPECT_EQ(graph.find_route(1)->to_field, to("translation"));
+  EXPECT_EQ(graph.find_route("A")->id, 1u);
+  ASSERT_TRUE(graph.delete_route(1).ok());
+  EXPECT_EQ(graph.routes().size(), 2u);
+  EXPECT_EQ(graph.find_route(1), nullptr);
+  EXPECT_EQ(graph.find_route("A")->id, 2u);
+  EXPECT_TRUE(graph.add_route({1, "", mover, out, target, to("center")}).ok());  // the ID is free again
+
+  // An unnamed route is redundant while some route takes its path.
+  EXPECT_TRUE(graph.add_route({0, "", mover, out, target, to("scale")}).ok());
+  EXPECT_EQ(graph.routes().size(), 3u);
+  ASSERT_TRUE(graph.replace_route(2, mover, out, target, to("translation")).ok());
+  EXPECT_TRUE(graph.add_route({0, "", mover, out, target, to("scale")}).ok());  // C still takes it
+  EXPECT_EQ(graph.routes().size(), 3u);
+  ASSERT_TRUE(graph.delete_route(3).ok());
+  EXPECT_TRUE(graph.add_route({0, "", mover, out, target, to("scale")}).ok());
+  EXPECT_TRUE(graph.add_route({0, "", mover, out, target, to("translation")}).ok());  // A (ID 2) takes it
+  ASSERT_EQ(graph.routes().size(), 3u);
+  EXPECT_EQ(graph.routes().back().id, 0u);
+
+  graph.delete_node(target);  // its routes go, and their entries
+  EXPECT_TRUE(graph.routes().empty());
+  EXPECT_EQ(graph.find_route(2), nullptr);
+  EXPECT_EQ(graph.find_route("A"), nullptr);
+  EXPECT_FALSE(graph.delete_route(1).ok());
+}
+
 // PROTO Box [ exposedField SFVec3f size 2 2 2 ] { Transform { scale IS size children [ Shape {} ] } }
 ProtoPtr box_proto(SceneGraph& graph, std::uint32_t id = 1) {
   auto proto = std::make_shared<Proto>();
@@ -693,6 +733,46 @@ TEST(Proto, NestedInstancesAndBodyRoutes) {
   SceneGraph shallow(limits);
   EXPECT_EQ(shallow.create_instance(outer).error().code, Errc::LimitExceeded);
   EXPECT_TRUE(shallow.create_instance(inner).ok());
+}
+
+// Each instance's nodes are counted before any is made, and only while the instance lives.
+TEST(Proto, InstanceNodesAreCountedBeforeTheyAreMade) {
+  systems::Limits limits;
+  limits.max_proto_instance_nodes = 16;
+  SceneGraph graph(limits);
+  const ProtoPtr box = box_proto(graph);  // an instance is 3 nodes: Box, Transform, Shape
+  // PROTO Twice [] { Group { children [ DEF B Box {} USE B ] } Box {} }: 1 + 1 + 3 + 3 nodes.
+  auto twice = std::make_shared<Proto>();
+  twice->id = 2;
+  twice->name = "Twice";
+  NodePtr shared = graph.create_instance(box).value();
+  const NodePtr group = make(graph, "Group");
+  set(*group, "children", std::vector<NodePtr>{shared, shared});
+  twice->body = {group, graph.create_instance(box).value()};
+  const std::uint64_t made = graph.nodes_created();
+  const NodePtr first = graph.create_instance(twice).value();
+  EXPECT_EQ(graph.nodes_created() - made, 8u);
+
+  const std::uint64_t alive = graph.node_count();
+  const auto refused = graph.create_instance(box);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, Errc::LimitExceeded);
+  EXPECT_EQ(refused.error().message, "an instance of PROTO Box makes 3 nodes: PROTO instances would hold 17, more than 16");
+  EXPECT_EQ(graph.nodes_created(), made + 8);  // nothing made
+  EXPECT_EQ(graph.node_count(), alive);
+
+  twice->body.clear();  // the declaration's two Box instances go: 8 nodes held
+  shared.reset();
+  EXPECT_TRUE(graph.create_instance(box).ok());
+
+  systems::Limits few;
+  few.max_node_count = 4;
+  SceneGraph small(few);
+  const ProtoPtr small_box = box_proto(small);  // 2 nodes alive
+  const auto too_many = small.create_instance(small_box);
+  ASSERT_FALSE(too_many.ok());
+  EXPECT_EQ(too_many.error().message, "an instance of PROTO Box makes 3 nodes: more than 4 nodes");
+  EXPECT_EQ(small.node_count(), 2u);
 }
 
 TEST(Proto, DeclarationsAreChecked) {
