@@ -868,6 +868,11 @@ CORRUPT_FILE_TEST(FbaVisualObjectNotFba, "fba-visual-object-not-fba.fba") {
                {Errc::Unsupported, 73, "visual_object", "visual_object_type 2 is not an FBA object (0100)"});
 }
 
+CORRUPT_FILE_TEST(FbaVisemeSelectLeavesItsRange, "fba-viseme-select-leaves-its-range.fba") {
+  expect_error(fba_error(this_file()), this_file(),
+               {Errc::Invalid, 276, "plane[1]/FAP 1 viseme", "viseme_select1 17 is outside 0..14"});
+}
+
 CORRUPT_FILE_TEST(FbaVideoStartCode, "fba-video-start-code.fba") {
   expect_error(fba_error(this_file()), this_file(),
                {Errc::Unsupported, at_byte(10), "stream", "start code 0x000001B6 is not part of an FBA stream"});

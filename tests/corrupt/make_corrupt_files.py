@@ -14,6 +14,9 @@ import struct
 import sys
 
 OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "files")
+# The arithmetic coder of the FBA bit-exact vectors, written from the spec notes.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "unit", "visual"))
+import make_fba_vectors as fba_vectors  # noqa: E402
 
 
 def u8(v):
@@ -1026,6 +1029,13 @@ def fba_files():
     data = bytearray(fba_bits([intra])[0])
     data[9] = 0x13  # visual_object_type 0010, still texture
     write("fba-visual-object-not-fba.fba", bytes(data), "visual_object_type at bit 73")
+    # An inter plane whose viseme_select1 difference (+14, the widest the inter alphabet allows)
+    # takes select 3 to 17, past 14: a range that overflows (fap_quant 0, FAP 1 only).
+    viseme_intra = ("1 01 1 00011001 0000 0 0 0 00000 1 01 10 1 00 1 00 1 00 1 00 1 00 1 00 1 00 1 00 1 00 0 0 0000 "
+                    "110001000001110 1 01")
+    viseme_inter = "0 01 0 " + fba_vectors.segment([(29, 28), (29, 14), (127, 63)]) + " 0 01"
+    data, starts = fba_bits([viseme_intra, viseme_inter])
+    write("fba-viseme-select-leaves-its-range.fba", data, f"the inter FAP 1 segment at bit {starts[1] + 4}")
     data = bytearray(fba_bits([intra])[0])
     data[13] = 0xB6  # a VOP start code where fba_object_start_code belongs
     write("fba-video-start-code.fba", bytes(data), "start code 0x000001B6 at byte 10")
