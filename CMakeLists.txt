@@ -28,7 +28,8 @@ endif()
 add_subdirectory(systems)
 add_subdirectory(bifs)
 add_subdirectory(visual)
-target_link_libraries(m4face_all INTERFACE m4face_bifs m4face_visual)
+add_subdirectory(compositor)
+target_link_libraries(m4face_all INTERFACE m4face_bifs m4face_visual m4face_compositor)
 add_subdirectory(apps/m4face)
 add_subdirectory(apps/sample)
 
@@ -37,8 +38,8 @@ if(M4FACE_BUILD_TESTS OR M4FACE_BUILD_BENCHMARKS OR M4FACE_BUILD_FUZZERS)
   add_subdirectory(tests)
 endif()
 
-# The CMake package: find_package(m4face) gives m4face::systems, m4face::bifs, m4face::visual
-# and m4face::m4face (all of them).
+# The CMake package: find_package(m4face) gives m4face::systems, m4face::bifs, m4face::visual,
+# m4face::compositor and m4face::m4face (all of them).
 include(CMakePackageConfigHelpers)
 install(EXPORT m4faceTargets NAMESPACE m4face:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/m4face)
 configure_package_config_file(cmake/m4faceConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/m4faceConfig.cmake

@@ -8,3 +8,4 @@ m4face_add_test(systems_unit_tests
   demuxer_test.cpp)
 add_subdirectory(bifs)
 add_subdirectory(visual)
+add_subdirectory(compositor)
