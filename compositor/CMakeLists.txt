@@ -1,11 +1,14 @@
 add_library(m4face_compositor STATIC
   precondition.cpp
-  backend/gl_api.cpp backend/gl_program.cpp backend/offscreen_context.cpp backend/osmesa_context.cpp backend/null_context.cpp)
+  backend/gl_api.cpp backend/gl_program.cpp backend/offscreen_context.cpp backend/osmesa_context.cpp backend/null_context.cpp
+  output/frame_sink.cpp output/file_output.cpp output/yuv.cpp output/png_sink.cpp output/y4m_sink.cpp
+  output/raw_sink.cpp)
 add_library(m4face::compositor ALIAS m4face_compositor)
 set_target_properties(m4face_compositor PROPERTIES EXPORT_NAME compositor OUTPUT_NAME m4face_compositor
                       POSITION_INDEPENDENT_CODE ON)
 target_include_directories(m4face_compositor
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/m4face>)
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/m4face>
+  PRIVATE ${M4FACE_STB_INCLUDE_DIR})
 target_link_libraries(m4face_compositor PUBLIC m4face::visual PRIVATE PkgConfig::OSMesa)
 m4face_warnings(m4face_compositor)
 
