@@ -1,7 +1,9 @@
 // A program outside the m4face tree: writes an MP4 and a .fap text with the installed library
-// and reads them back.
+// and reads them back, then clears an offscreen frame and writes it as raw RGBA.
 #include <cstdio>
 
+#include "compositor/backend/offscreen_context.hpp"
+#include "compositor/output/raw_sink.hpp"
 #include "systems/demux/demuxer.hpp"
 #include "systems/mp4/mp4_writer.hpp"
 #include "visual/fap/fap_file.hpp"
@@ -36,5 +38,19 @@ int main(int argc, char** argv) {
   auto back = m4f::visual::read_fap(sys::memory_source(std::vector<std::uint8_t>(text->begin(), text->end())));
   if (!back || back->frames != sequence.frames) return 1;
   std::printf("consumer: read %zu FAP frame, open_jaw %d\n", back->frames.size(), back->frames[0].value(3));
+
+  namespace comp = m4f::compositor;
+  auto context = comp::create_offscreen_context({comp::Backend::OsMesa, 4, 2});
+  if (!context) {
+    std::fprintf(stderr, "%s\n", context.error().describe().c_str());
+    return 1;
+  }
+  const comp::GlApi& gl = *(*context)->gl();
+  gl.ClearColor(1, 0, 0, 1);
+  gl.Clear(GL_COLOR_BUFFER_BIT);
+  auto rgba = (*context)->read_rgba();
+  auto sink = comp::open_raw_rgba_file(std::string(argv[1]) + ".rgba");
+  if (!rgba || !sink || !(*sink)->write({4, 2, *rgba, 0.0}) || !(*sink)->finish() || (*rgba)[0] != 255) return 1;
+  std::printf("consumer: cleared a 4x2 frame with %s\n", (*context)->info().version.c_str());
   return 0;
 }
