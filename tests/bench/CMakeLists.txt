@@ -9,3 +9,7 @@ m4face_warnings(fba_bench)
 add_executable(bifs_bench bifs_bench.cpp)
 target_link_libraries(bifs_bench PRIVATE m4face::m4face benchmark::benchmark)
 m4face_warnings(bifs_bench)
+
+add_executable(offscreen_bench offscreen_bench.cpp)
+target_link_libraries(offscreen_bench PRIVATE m4face::compositor benchmark::benchmark)
+m4face_warnings(offscreen_bench)
