@@ -1,5 +1,4 @@
 add_library(m4face_compositor STATIC
-  precondition.cpp
   backend/gl_api.cpp backend/gl_program.cpp backend/offscreen_context.cpp backend/osmesa_context.cpp backend/null_context.cpp
   output/frame_sink.cpp output/file_output.cpp output/yuv.cpp output/png_sink.cpp output/y4m_sink.cpp
   output/raw_sink.cpp)

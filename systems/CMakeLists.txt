@@ -1,6 +1,6 @@
 add_library(m4face_systems STATIC
   core/bit_reader.cpp core/bit_writer.cpp core/byte_source.cpp core/fourcc.cpp core/log.cpp
-  core/parse_context.cpp core/result.cpp
+  core/parse_context.cpp core/precondition.cpp core/result.cpp
   od/bifs_config.cpp od/commands.cpp od/decoder_specific_info.cpp od/descriptors.cpp od/ui_config.cpp
   sl/sl_packet.cpp
   mp4/mp4_reader.cpp mp4/mp4_writer.cpp

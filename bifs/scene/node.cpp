@@ -2,8 +2,6 @@
 // graph, §4.6.2 DEF/USE, §4.8.3 IS, §6.40 Script fields).
 #include "bifs/scene/node.hpp"
 
-#include <cstdio>
-#include <cstdlib>
 #include <unordered_set>
 #include <utility>
 
@@ -14,13 +12,6 @@ namespace m4f::bifs {
 using systems::Errc;
 using systems::make_error;
 using systems::Result;
-
-namespace detail {
-void precondition_failed(std::string_view message) {
-  std::fprintf(stderr, "m4face: precondition failed: %.*s\n", int(message.size()), message.data());
-  std::abort();
-}
-}  // namespace detail
 
 namespace {
 

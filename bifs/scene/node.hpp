@@ -17,13 +17,13 @@
 
 #include "bifs/scene/field_value.hpp"
 #include "bifs/tables/node_tables.hpp"
+#include "systems/core/precondition.hpp"
 #include "systems/core/result.hpp"
 
 namespace m4f::bifs {
 
 namespace detail {
-// Misuse of the API by our own code: prints the message and aborts (never a file's fault).
-[[noreturn]] void precondition_failed(std::string_view message);
+using systems::detail::precondition_failed;
 }  // namespace detail
 
 // A field declared at run time: a PROTO interface field or a Script field (bifs.md §3 PROTOlist;

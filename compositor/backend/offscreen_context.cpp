@@ -4,7 +4,7 @@
 
 #include "compositor/backend/null_context.hpp"
 #include "compositor/backend/osmesa_context.hpp"
-#include "compositor/precondition.hpp"
+#include "systems/core/precondition.hpp"
 
 namespace m4f::compositor {
 
@@ -29,7 +29,7 @@ systems::Result<std::unique_ptr<OffscreenContext>> create_offscreen_context(cons
     case Backend::OsMesa: return create_osmesa_context(options.width, options.height);
     case Backend::Null: return create_null_context(options.width, options.height);
   }
-  detail::precondition_failed("unknown offscreen backend");
+  systems::detail::precondition_failed("unknown offscreen backend");
 }
 
 }  // namespace m4f::compositor

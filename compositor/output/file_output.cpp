@@ -6,7 +6,7 @@
 #include <cstring>
 #include <utility>
 
-#include "compositor/precondition.hpp"
+#include "systems/core/precondition.hpp"
 
 namespace m4f::compositor::detail {
 
@@ -49,7 +49,7 @@ systems::Error FileOutput::io_error(const char* what) const {
 }
 
 Result<void> FileOutput::write(std::span<const std::uint8_t> bytes) {
-  if (file_ == nullptr) precondition_failed("write after close");
+  if (file_ == nullptr) systems::detail::precondition_failed("write after close");
   if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) return io_error("cannot write");
   return {};
 }

@@ -2,13 +2,13 @@
 
 #include <fmt/format.h>
 
-#include "compositor/precondition.hpp"
+#include "systems/core/precondition.hpp"
 
 namespace m4f::compositor::detail {
 
 void check_frame(const Frame& frame) {
   if (frame.width == 0 || frame.height == 0 || frame.rgba.size() != std::size_t{frame.width} * frame.height * 4)
-    precondition_failed(fmt::format("a {}x{} frame with {} bytes of RGBA", frame.width, frame.height, frame.rgba.size()));
+    systems::detail::precondition_failed(fmt::format("a {}x{} frame with {} bytes of RGBA", frame.width, frame.height, frame.rgba.size()));
 }
 
 systems::Result<void> check_stream_size(std::uint32_t width, std::uint32_t height, const Frame& frame,

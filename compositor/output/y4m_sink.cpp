@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "compositor/output/file_output.hpp"
-#include "compositor/precondition.hpp"
+#include "systems/core/precondition.hpp"
 
 namespace m4f::compositor {
 
@@ -54,7 +54,7 @@ class Y4mSink final : public FrameSink {
 }  // namespace
 
 std::string y4m_header(std::uint32_t width, std::uint32_t height, const Y4mOptions& options) {
-  if (options.rate_numerator == 0 || options.rate_denominator == 0) detail::precondition_failed("Y4M frame rate 0");
+  if (options.rate_numerator == 0 || options.rate_denominator == 0) systems::detail::precondition_failed("Y4M frame rate 0");
   return fmt::format("YUV4MPEG2 W{} H{} F{}:{} Ip A1:1 {} XCOLORRANGE=LIMITED\n", width, height,
                      options.rate_numerator, options.rate_denominator,
                      options.chroma == ChromaLayout::Yuv420 ? "C420jpeg" : "C444");

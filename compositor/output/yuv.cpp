@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "compositor/precondition.hpp"
+#include "systems/core/precondition.hpp"
 
 namespace m4f::compositor {
 
@@ -62,7 +62,7 @@ std::size_t yuv_frame_bytes(std::uint32_t width, std::uint32_t height, ChromaLay
 void rgba_to_yuv(std::uint32_t width, std::uint32_t height, std::span<const std::uint8_t> rgba,
                  ChromaLayout layout, YuvMatrix matrix, std::span<std::uint8_t> out) {
   if (rgba.size() != std::size_t{width} * height * 4 || out.size() != yuv_frame_bytes(width, height, layout))
-    detail::precondition_failed("rgba_to_yuv: buffer sizes do not match the frame");
+    systems::detail::precondition_failed("rgba_to_yuv: buffer sizes do not match the frame");
   const Coefficients c = coefficients(matrix);
   const std::size_t luma = std::size_t{width} * height;
   std::uint8_t* y_plane = out.data();

@@ -1,16 +1,7 @@
 #include "visual/fap/fap_table.hpp"
 
-#include <cstdio>
-#include <cstdlib>
 
 namespace m4f::visual {
-
-namespace detail {
-void precondition_failed(std::string_view message) {
-  std::fprintf(stderr, "m4face: precondition failed: %.*s\n", int(message.size()), message.data());
-  std::abort();
-}
-}  // namespace detail
 
 const FapInfo* find_fap(std::string_view name, FapNaming preferred) {
   for (const FapNaming naming : {preferred, preferred == FapNaming::Iso ? FapNaming::Bifs : FapNaming::Iso}) {

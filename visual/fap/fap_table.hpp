@@ -13,6 +13,7 @@
 #include <optional>
 #include <string_view>
 
+#include "systems/core/precondition.hpp"
 #include "visual/fap/feature_points.hpp"
 
 namespace m4f::visual {
@@ -173,8 +174,7 @@ const FapInfo* find_fap(std::string_view name, FapNaming preferred = FapNaming::
 std::string_view fapu_name(FapUnit unit);  // "MNS", …; "" for None
 
 namespace detail {
-// Misuse of the API by our own code: prints the message and aborts (never a file's fault).
-[[noreturn]] void precondition_failed(std::string_view message);
+using systems::detail::precondition_failed;
 
 constexpr bool fap_table_consistent() {
   for (std::size_t i = 0; i < kFapTable.size(); ++i) {
