@@ -1067,8 +1067,17 @@ class FrameDecoder {
         return context_.error(Errc::Invalid, use.bit_position, fmt::format("USE of node ID {}, which the FDP never defines", use.id));
       }
       FieldValue value = use.owner->value(use.field);
-      if (use.item) std::get<std::vector<NodePtr>>(value)[*use.item] = found;
-      else value = found;
+      if (use.item) {
+        // The field may have been coded again since (list mode allows it), with fewer items.
+        auto* items = std::get_if<std::vector<NodePtr>>(&value);
+        if (items == nullptr || *use.item >= items->size()) {
+          return context_.error(Errc::Invalid, use.bit_position,
+                                fmt::format("USE of node ID {}: its field was coded again before the FDP ended", use.id));
+        }
+        (*items)[*use.item] = found;
+      } else {
+        value = found;
+      }
       auto stored = use.owner->set(use.field, std::move(value));
       if (!stored) return context_.error(stored.error().code, use.bit_position, stored.error().message);
     }

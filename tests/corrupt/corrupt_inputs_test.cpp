@@ -560,6 +560,12 @@ CORRUPT_FILE_TEST(BifsProtoBodyEventInUsesItsNode, "bifs-proto-body-eventin-uses
   decode_fuzz_framed_bifs(this_file());
 }
 
+// A forward USE inside an FDP kept the index of its MFNode item; the field was coded again with
+// fewer items before the FDP ended, and binding the USE wrote past the new list (fuzz_bifs).
+CORRUPT_FILE_TEST(BifsFdpForwardUseSlotRecoded, "bifs-fdp-forward-use-slot-recoded.fuzz") {
+  decode_fuzz_framed_bifs(this_file());
+}
+
 // An instance of a nested PROTO, made while its enclosing body decodes (before check_proto),
 // bound an SFString interface field to an MF body field: a precondition abort.
 CORRUPT_FILE_TEST(BifsNestedProtoIsBindingTypeMismatch, "bifs-nested-proto-is-binding-type-mismatch.fuzz") {
