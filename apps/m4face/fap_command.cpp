@@ -240,6 +240,10 @@ int run_encode(const EncodeOptions& o) {
     if (o.output != "-") std::filesystem::remove(o.output);
     return fail("encode", error, file);
   };
+  const auto write_all = [&](const std::vector<fba::FbaPacket>& packets) -> sys::Result<void> {
+    for (const auto& packet : packets) M4F_TRY(sink->write(packet));
+    return {};
+  };
   Progress progress("encoding", reader->header().frame_count);
   FapFrame frame;
   for (;;) {
@@ -248,16 +252,12 @@ int run_encode(const EncodeOptions& o) {
     if (!*more) break;
     auto packets = encoder->encode(frame);
     if (!packets) return abandon(packets.error(), o.input);
-    for (const auto& packet : *packets) {
-      if (auto written = sink->write(packet); !written) return abandon(written.error(), o.output);
-    }
+    if (auto written = write_all(*packets); !written) return abandon(written.error(), o.output);
     progress.advance();
   }
   auto rest = encoder->finish();
   if (!rest) return abandon(rest.error(), o.input);
-  for (const auto& packet : *rest) {
-    if (auto written = sink->write(packet); !written) return abandon(written.error(), o.output);
-  }
+  if (auto written = write_all(*rest); !written) return abandon(written.error(), o.output);
   if (auto finished = sink->finish(encoder->stats().frames_in); !finished) return abandon(finished.error(), o.output);
   progress.done();
   print_warnings("encode", reader->warnings());

@@ -34,7 +34,9 @@ systems::Result<FbaFileReader> FbaFileReader::open_file(const std::string& path,
     reader.raw_.emplace(std::move(*opened));
     return reader;
   }
-  auto demuxer = systems::demux::Demuxer::open_file(path, options.limits, options.strictness);
+  auto movie = systems::mp4::Mp4Reader::open(std::move(*source), options.limits, options.strictness);
+  if (!movie) return in_file(std::move(movie).error(), path);
+  auto demuxer = systems::demux::Demuxer::open(std::move(*movie));
   if (!demuxer) return in_file(std::move(demuxer).error(), path);
   std::string refusals;
   for (const auto& stream : demuxer->streams()) {
