@@ -2,7 +2,8 @@
 // eyelids tangent to the iris, pupils a third of the iris, lips closed, teeth touching, tongue
 // flat): triangle meshes per part, the 84 MPEG-4 feature points as named vertices, and the
 // pivots the FAP interpretation rotates about. Model units are those of the scene (the default
-// model is in metres); axes are the standard's: y up, gaze along +z, the face's left at +x.
+// model is in decimetres, so a default VRML viewpoint sees it); axes are the standard's: y up,
+// gaze along +z, the face's left at +x.
 #pragma once
 #include <array>
 #include <cstdint>
