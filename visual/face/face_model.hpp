@@ -52,7 +52,7 @@ struct FaceMesh {
   FacePart part = FacePart::Skin;
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;            // one per position, unit length
-  std::vector<glm::vec2> texcoords;          // one per position, or empty
+  std::vector<glm::vec2> texcoords;          // one per position, or empty; s right, t up (VRML97 TextureCoordinate)
   std::vector<glm::vec3> colors;             // linear 0..1 per position, or empty; multiplies the material
   std::vector<std::uint32_t> triangles;      // counter-clockwise seen from outside, 3 indices each
   FaceMaterial material;

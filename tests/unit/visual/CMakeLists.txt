@@ -15,3 +15,7 @@ target_link_libraries(fba_round_trip_tests PRIVATE m4face::visual)
 
 m4face_add_test(fap_evaluation_tests fap_evaluation_test.cpp)
 target_link_libraries(fap_evaluation_tests PRIVATE m4face::visual)
+
+m4face_add_test(face_model_tests face_model_test.cpp)
+target_link_libraries(face_model_tests PRIVATE m4face::visual)
+target_compile_definitions(face_model_tests PRIVATE M4FACE_FACE_MODEL_GLB="${PROJECT_BINARY_DIR}/visual/assets/default_face.glb")
