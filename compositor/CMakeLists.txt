@@ -1,9 +1,9 @@
 add_library(m4face_compositor STATIC
   backend/gl_api.cpp backend/gl_program.cpp backend/offscreen_context.cpp backend/osmesa_context.cpp backend/null_context.cpp
   output/frame_sink.cpp output/file_output.cpp output/yuv.cpp output/png_sink.cpp output/y4m_sink.cpp
-  output/raw_sink.cpp
+  output/raw_sink.cpp output/contact_sheet.cpp
   render/geometry.cpp render/image_loader.cpp render/gpu_mesh.cpp render/scene_shaders.cpp render/renderer.cpp
-  player/behaviors.cpp player/scene_streams.cpp player/player.cpp player/frame_renderer.cpp)
+  player/behaviors.cpp player/scene_streams.cpp player/player.cpp player/frame_renderer.cpp player/face_stage.cpp)
 add_library(m4face::compositor ALIAS m4face_compositor)
 set_target_properties(m4face_compositor PROPERTIES EXPORT_NAME compositor OUTPUT_NAME m4face_compositor
                       POSITION_INDEPENDENT_CODE ON)

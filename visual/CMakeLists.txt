@@ -2,7 +2,9 @@ add_library(m4face_visual STATIC
   fap/fap_table.cpp fap/feature_points.cpp fap/fapu.cpp fap/fap_frame.cpp fap/fap_file.cpp
   fba/arith_coder.cpp fba/fba_syntax.cpp fba/fba_decoder.cpp fba/fba_encoder.cpp fba/fap_completion.cpp
   fba/fba_reader.cpp fba/fap_evaluation.cpp
-  face/face_model.cpp face/default_model.cpp ${CMAKE_CURRENT_BINARY_DIR}/assets/default_face_glb.cpp)
+  face/face_model.cpp face/default_model.cpp ${CMAKE_CURRENT_BINARY_DIR}/assets/default_face_glb.cpp
+  face/mesh_topology.cpp face/fap_interpretation.cpp face/face_expressions.cpp
+  face/face_animator.cpp face/rendered_face.cpp face/fap_source.cpp face/face_export.cpp)
 add_library(m4face::visual ALIAS m4face_visual)
 set_target_properties(m4face_visual PROPERTIES EXPORT_NAME visual OUTPUT_NAME m4face_visual
                       POSITION_INDEPENDENT_CODE ON)

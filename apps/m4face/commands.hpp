@@ -14,5 +14,6 @@ Runner add_scene_command(CLI::App& app);
 Runner add_fap_command(CLI::App& app);
 Runner add_render_command(CLI::App& app);
 Runner add_snapshot_command(CLI::App& app);
+Runner add_face_command(CLI::App& app);
 
 }  // namespace m4f::app

@@ -7,16 +7,14 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
-#include <regex>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "apps/m4face/commands.hpp"
+#include "apps/m4face/frame_output.hpp"
 #include "apps/m4face/progress.hpp"
 #include "compositor/output/png_sink.hpp"
-#include "compositor/output/raw_sink.hpp"
-#include "compositor/output/y4m_sink.hpp"
 #include "compositor/player/frame_renderer.hpp"
 
 namespace m4f::app {
@@ -43,16 +41,6 @@ struct SnapshotOptions {
   double at = 0;
 };
 
-// "640x480" -> 640, 480; false when malformed.
-bool parse_size(const std::string& text, std::uint32_t& width, std::uint32_t& height) {
-  static const std::regex pattern(R"((\d{1,5})[xX](\d{1,5}))");
-  std::smatch match;
-  if (!std::regex_match(text, match, pattern)) return false;
-  width = std::uint32_t(std::stoul(match[1]));
-  height = std::uint32_t(std::stoul(match[2]));
-  return width > 0 && height > 0;
-}
-
 int fail(const char* command, const std::string& message) {
   std::fprintf(stderr, "m4face %s: %s\n", command, message.c_str());
   return 1;
@@ -67,37 +55,6 @@ systems::Result<std::unique_ptr<FrameRenderer>> open_session(const std::string& 
   if (!size.empty() && !parse_size(size, options.width, options.height))
     return systems::make_error(systems::Errc::Invalid, fmt::format("--size {}: expected WIDTHxHEIGHT, e.g. 640x480", size));
   return FrameRenderer::open(path, options);
-}
-
-// The format a destination implies: "-" is a Y4M stream, *.y4m a Y4M file, *.rgba raw, else a folder of PNGs.
-std::string implied_format(const std::string& output) {
-  if (output == "-") return "y4m";
-  const std::string extension = fs::path(output).extension().string();
-  if (extension == ".y4m") return "y4m";
-  if (extension == ".rgba" || extension == ".raw") return "rgba";
-  return "png";
-}
-
-systems::Result<std::unique_ptr<compositor::FrameSink>> open_sink(const std::string& format, const std::string& output,
-                                                                 double fps) {
-  if (format == "png") {
-    if (output == "-") return systems::make_error(systems::Errc::Invalid, "PNG frames go to a folder, not to stdout");
-    return compositor::open_png_sequence(output);
-  }
-  if (format == "rgba") {
-    if (output == "-") return compositor::open_raw_rgba_stdout();
-    return compositor::open_raw_rgba_file(output);
-  }
-  compositor::Y4mOptions y4m;
-  // A rate as a fraction: whole rates exactly, others to 1/1000 (29.97 -> 29970:1000).
-  if (std::abs(fps - std::round(fps)) < 1e-9) {
-    y4m.rate_numerator = std::uint32_t(std::round(fps));
-  } else {
-    y4m.rate_numerator = std::uint32_t(std::round(fps * 1000));
-    y4m.rate_denominator = 1000;
-  }
-  if (output == "-") return compositor::open_y4m_stdout(y4m);
-  return compositor::open_y4m_file(output, y4m);
 }
 
 int run_render(const RenderOptions& o) {

@@ -17,3 +17,7 @@ m4face_warnings(offscreen_bench)
 add_executable(geometry_bench geometry_bench.cpp)
 target_link_libraries(geometry_bench PRIVATE m4face::compositor benchmark::benchmark)
 m4face_warnings(geometry_bench)
+
+add_executable(face_bench face_bench.cpp)
+target_link_libraries(face_bench PRIVATE m4face::compositor benchmark::benchmark)
+m4face_warnings(face_bench)

@@ -22,18 +22,27 @@ FapFrame complete_faps(const FapFrame& frame, FapCompletion rules) {
   FapFrame out = frame;
   // The first rule that fills a FAP wins.
   std::array<bool, kFapCount + 1> filled{};
-  auto apply = [&](std::span<const std::pair<int, int>> pairs) {
-    for (const auto& [a, b] : pairs) {
-      for (const auto& [target, source] : {std::pair{a, b}, std::pair{b, a}}) {
-        if (!filled[std::size_t(target)] && to_fill(frame, target, rules) && received(frame, source)) {
-          out.set_value(target, frame.value(source), FapState::Interpolated);
-          filled[std::size_t(target)] = true;
+  auto pass = [&](const FapFrame& from, const std::array<bool, kFapCount + 1>& sources) {
+    auto apply = [&](std::span<const std::pair<int, int>> pairs) {
+      for (const auto& [a, b] : pairs) {
+        for (const auto& [target, source] : {std::pair{a, b}, std::pair{b, a}}) {
+          if (!filled[std::size_t(target)] && to_fill(frame, target, rules) &&
+              (received(frame, source) || sources[std::size_t(source)])) {
+            out.set_value(target, from.value(source), FapState::Interpolated);
+            filled[std::size_t(target)] = true;
+          }
         }
       }
-    }
+    };
+    if (rules.left_right) apply(kLeftRightPairs);
+    if (rules.inner_outer) apply(kInnerOuterPairs);
   };
-  if (rules.left_right) apply(kLeftRightPairs);
-  if (rules.inner_outer) apply(kInnerOuterPairs);
+  pass(frame, {});
+  if (rules.transitive) {
+    const FapFrame first = out;
+    const auto first_filled = filled;
+    pass(first, first_filled);
+  }
   return out;
 }
 

@@ -28,16 +28,20 @@ struct FapCompletion {
   // Also fill FAPs the stream never set (Unset), as a simple-face decoder must for the
   // left/right pairs; false: only FAPs the stream marks Interpolated.
   bool fill_unset = false;
+  // A second pass in which the FAPs the first filled serve as counterparts too: with only FAP 6
+  // sent, 7 and 53 come from it in the first pass and 54 from them in the second.
+  bool transitive = false;
 };
 
 // §IV-B: Interpolated FAPs take a received (Set or Retained) counterpart, left/right first,
 // then inner/outer.
-inline constexpr FapCompletion kInterpolationRules{true, true, false};
+inline constexpr FapCompletion kInterpolationRules{true, true, false, false};
 // The simple face object type: one side of a left/right pair serves both.
-inline constexpr FapCompletion kSimpleFaceRule{true, false, true};
+inline constexpr FapCompletion kSimpleFaceRule{true, false, true, false};
 
 // The frame with the completed FAPs in state Interpolated; counterparts are taken from the
-// frame as given, so the result does not depend on the order of the pairs.
+// frame as given (and, with `transitive`, then from the first pass's result), so the result
+// does not depend on the order of the pairs.
 FapFrame complete_faps(const FapFrame& frame, FapCompletion rules = kInterpolationRules);
 
 }  // namespace m4f::visual::fba

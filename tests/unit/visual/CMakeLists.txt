@@ -19,3 +19,13 @@ target_link_libraries(fap_evaluation_tests PRIVATE m4face::visual)
 m4face_add_test(face_model_tests face_model_test.cpp)
 target_link_libraries(face_model_tests PRIVATE m4face::visual)
 target_compile_definitions(face_model_tests PRIVATE M4FACE_FACE_MODEL_GLB="${PROJECT_BINARY_DIR}/visual/assets/default_face.glb")
+
+m4face_add_test(fap_interpretation_tests fap_interpretation_test.cpp)
+target_link_libraries(fap_interpretation_tests PRIVATE m4face::visual)
+
+m4face_add_test(face_export_tests face_export_test.cpp)
+target_link_libraries(face_export_tests PRIVATE m4face::visual nlohmann_json::nlohmann_json)
+target_include_directories(face_export_tests PRIVATE ${M4FACE_TINYGLTF_INCLUDE_DIR})
+# The same tinygltf configuration as the library, which compiles its implementation.
+target_compile_definitions(face_export_tests PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE
+                                                     TINYGLTF_NO_EXTERNAL_IMAGE TINYGLTF_NO_FS)
