@@ -1,7 +1,8 @@
 add_library(m4face_visual STATIC
   fap/fap_table.cpp fap/feature_points.cpp fap/fapu.cpp fap/fap_frame.cpp fap/fap_file.cpp
   fba/arith_coder.cpp fba/fba_syntax.cpp fba/fba_decoder.cpp fba/fba_encoder.cpp fba/fap_completion.cpp
-  fba/fba_reader.cpp fba/fap_evaluation.cpp)
+  fba/fba_reader.cpp fba/fap_evaluation.cpp
+  face/fap_node.cpp)
 add_library(m4face::visual ALIAS m4face_visual)
 set_target_properties(m4face_visual PROPERTIES EXPORT_NAME visual OUTPUT_NAME m4face_visual
                       POSITION_INDEPENDENT_CODE ON)

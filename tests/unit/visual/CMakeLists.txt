@@ -15,3 +15,6 @@ target_link_libraries(fba_round_trip_tests PRIVATE m4face::visual)
 
 m4face_add_test(fap_evaluation_tests fap_evaluation_test.cpp)
 target_link_libraries(fap_evaluation_tests PRIVATE m4face::visual)
+
+m4face_add_test(fap_node_tests fap_node_test.cpp)
+target_link_libraries(fap_node_tests PRIVATE m4face::visual)
