@@ -1,6 +1,10 @@
 #include "compositor/player/scene_streams.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <string_view>
+#include <system_error>
 
 namespace m4f::compositor {
 
@@ -56,6 +60,19 @@ sys::Result<std::vector<sys::od::Command>> apply_od_access_unit(const sys::demux
   if (!resolved) return resolved.error();
   table.apply(*resolved);
   return resolved;
+}
+
+std::optional<std::uint16_t> object_descriptor_id(const bifs::Url& url) {
+  if (url.is_od) return url.od_id;
+  std::string_view text = url.url;
+  if (text.size() < 3 || std::tolower(static_cast<unsigned char>(text[0])) != 'o' ||
+      std::tolower(static_cast<unsigned char>(text[1])) != 'd' || text[2] != ':')
+    return std::nullopt;
+  text.remove_prefix(3);
+  std::uint16_t id = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), id);
+  if (error != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  return id;
 }
 
 }  // namespace m4f::compositor

@@ -47,4 +47,8 @@ systems::Result<std::vector<systems::od::Command>> apply_od_access_unit(const sy
                                                                         systems::ParseContext& context,
                                                                         systems::demux::OdTable& table);
 
+// The OD an URL names: coded (isOD), or as text "od:N" (GPAC's and our text form); nullopt
+// for any other URL.
+std::optional<std::uint16_t> object_descriptor_id(const bifs::Url& url);
+
 }  // namespace m4f::compositor

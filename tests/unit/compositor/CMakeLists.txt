@@ -24,3 +24,6 @@ target_link_libraries(player_tests PRIVATE m4face::compositor)
 
 m4face_add_test(frame_renderer_tests frame_renderer_test.cpp)
 target_link_libraries(frame_renderer_tests PRIVATE m4face::compositor m4face_sample_file)
+
+m4face_add_test(face_links_tests face_links_test.cpp)
+target_link_libraries(face_links_tests PRIVATE m4face::compositor)
