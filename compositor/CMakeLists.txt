@@ -3,7 +3,8 @@ add_library(m4face_compositor STATIC
   output/frame_sink.cpp output/file_output.cpp output/yuv.cpp output/png_sink.cpp output/y4m_sink.cpp
   output/raw_sink.cpp
   render/geometry.cpp render/image_loader.cpp render/gpu_mesh.cpp render/scene_shaders.cpp render/renderer.cpp
-  player/behaviors.cpp player/scene_streams.cpp player/player.cpp player/frame_renderer.cpp)
+  player/behaviors.cpp player/scene_streams.cpp player/face_links.cpp player/fba_tracks.cpp player/player.cpp
+  player/frame_renderer.cpp)
 add_library(m4face::compositor ALIAS m4face_compositor)
 set_target_properties(m4face_compositor PROPERTIES EXPORT_NAME compositor OUTPUT_NAME m4face_compositor
                       POSITION_INDEPENDENT_CODE ON)

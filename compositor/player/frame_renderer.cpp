@@ -9,7 +9,7 @@ constexpr std::uint32_t kDefaultHeight = 480;
 
 systems::Result<std::unique_ptr<FrameRenderer>> FrameRenderer::open(const std::string& path, FrameRendererOptions options) {
   std::unique_ptr<FrameRenderer> session(new FrameRenderer());
-  M4F_TRY_ASSIGN(session->player_, Player::open(path, {}));
+  M4F_TRY_ASSIGN(session->player_, Player::open(path, options.player));
   const auto scene_size = session->player_->scene_size();
   std::uint32_t width = options.width, height = options.height;
   if (width == 0 || height == 0) {

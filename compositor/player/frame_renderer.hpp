@@ -22,6 +22,7 @@ struct FrameRendererOptions {
   std::uint32_t height = 0;
   Backend backend = Backend::OsMesa;
   RenderOptions render;
+  PlayerOptions player;
 };
 
 class FrameRenderer {

@@ -1,13 +1,13 @@
 #include "compositor/player/player.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <string_view>
 #include <system_error>
 
 #include <fmt/format.h>
 
 #include "bifs/text/bt_parser.hpp"
+#include "visual/face/fap_node.hpp"
 
 namespace m4f::compositor {
 
@@ -30,18 +30,6 @@ std::string lower(std::string_view text) {
   std::string out(text);
   std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return out;
-}
-
-// An OD URL, coded (isOD) or as text "od:N" (GPAC's and our text form).
-std::optional<std::uint16_t> od_id_of(const bifs::Url& url) {
-  if (url.is_od) return url.od_id;
-  std::string_view text = url.url;
-  if (lower(text.substr(0, 3)) == "od:") text.remove_prefix(3);
-  else return std::nullopt;
-  std::uint16_t id = 0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), id);
-  if (error != std::errc() || end != text.data() + text.size()) return std::nullopt;
-  return id;
 }
 
 bool is_remote(std::string_view url) {
@@ -89,6 +77,12 @@ sys::Result<void> Player::start() {
   time_ = 0;
   started_ = false;
   end_time_ = 0;
+  fba_streams_.clear();
+  fba_cursors_.clear();
+  failed_fba_streams_.clear();
+  face_links_ = {};
+  links_resolved_at_.reset();
+  written_.clear();
   if (source_ == Source::Text) {
     demuxer_.reset();
     at_end_ = true;
@@ -110,6 +104,9 @@ sys::Result<void> Player::start() {
   for (const std::uint32_t es_id : streams_.animation_streams)
     warn_once(fmt::format("anim {}", es_id), fmt::format("{}: ES {} is a BIFS-Anim stream, which is not decoded", path_, es_id));
   demuxer_->select(streams_.selected);
+  // The FBA tracks are read by the player of the file's scene; an "od:N" scene of the same file
+  // leaves them to it.
+  if (choice_.kind != SceneStreamChoice::Kind::One) fba_streams_ = find_fba_streams(*demuxer_);
 
   engine_ = std::make_unique<BehaviorEngine>(graph_);
   engine_->set_command_buffer_applier([this](const bifs::Node&, std::span<const std::uint8_t> buffer) -> sys::Result<void> {
@@ -172,6 +169,7 @@ sys::Result<void> Player::advance_to(double seconds) {
     ahead_.reset();
     M4F_TRY(apply(unit));
   }
+  M4F_TRY(update_faces(seconds));
   engine_->tick(seconds);
   time_ = seconds;
   for (auto entry = inlines_.begin(); entry != inlines_.end();) {
@@ -189,6 +187,70 @@ sys::Result<void> Player::advance_to(double seconds) {
     }
     ++entry;
   }
+  return {};
+}
+
+sys::Result<void> Player::update_faces(double seconds) {
+  if (fba_streams_.empty()) return {};
+  if (links_resolved_at_ != applied_) {
+    const bool first = !links_resolved_at_.has_value();
+    links_resolved_at_ = applied_;
+    auto links = resolve_face_links(graph_, objects_, fba_streams_, options_.face_links);
+    if (!links) {
+      if (first) return std::move(links).error();
+      face_links_ = {};
+      warn_once("links " + links.error().message, fmt::format("{}: {}; no Face is animated", path_, links.error().describe()));
+      return {};
+    }
+    face_links_ = std::move(*links);
+    for (const std::string& warning : face_links_.warnings) warn_once("link " + warning, fmt::format("{}: {}", path_, warning));
+  }
+  for (const FaceLink& link : face_links_.links) {
+    if (failed_fba_streams_.count(link.es_id) != 0) continue;
+    auto cursor = fba_cursors_.find(link.es_id);
+    if (cursor == fba_cursors_.end()) {
+      auto opened = FbaTrackCursor::open(path_, link.es_id, options_.limits, options_.strictness);
+      if (!opened) {
+        failed_fba_streams_.insert(link.es_id);
+        warnings_.push_back(fmt::format("FBA stream ES {} not read: {}", link.es_id, opened.error().describe()));
+        continue;
+      }
+      cursor = fba_cursors_.emplace(link.es_id, std::move(*opened)).first;
+    }
+    auto frame = cursor->second.frame_at(seconds);
+    for (std::string& warning : cursor->second.take_warnings()) warnings_.push_back(fmt::format("{}: {}", path_, warning));
+    if (!frame) {
+      failed_fba_streams_.insert(link.es_id);
+      warnings_.push_back(fmt::format("FBA stream ES {} stopped: {}", link.es_id, frame.error().describe()));
+      continue;
+    }
+    if (*frame != nullptr) M4F_TRY(write_frame(link, (*frame)->faps));
+  }
+  return {};
+}
+
+// Writes `frame` into the FAP node of the link's Face (made when the Face has none) unless that
+// node already received it from this stream.
+sys::Result<void> Player::write_frame(const FaceLink& link, const visual::FapFrame& frame) {
+  const auto fap_field = link.face->field_index("fap");
+  if (!fap_field) return {};
+  bifs::NodePtr fap = link.face->get<bifs::NodePtr>(*fap_field);
+  if (fap && (fap->is_proto_instance() || fap->type_name() != "FAP")) {
+    warn_once(fmt::format("fap node {}", link.es_id),
+              fmt::format("{}: Face {} holds a {} node as its FAP: ES {} is not shown", path_, describe_face(*link.face),
+                          fap->type_name(), link.es_id));
+    return {};
+  }
+  auto entry = std::find_if(written_.begin(), written_.end(), [&](const Written& w) { return w.face.lock() == link.face; });
+  if (entry != written_.end() && fap && entry->fap.lock() == fap && entry->es_id == link.es_id && entry->frame == frame.number)
+    return {};
+  if (!fap) {
+    M4F_TRY_ASSIGN(fap, graph_.create_node("FAP"));
+    M4F_TRY(graph_.set_field(*link.face, *fap_field, fap));
+  }
+  M4F_TRY(visual::face::write_fap_node(graph_, *fap, frame));
+  if (entry == written_.end()) entry = written_.insert(written_.end(), Written{});
+  *entry = Written{link.face, fap, link.es_id, frame.number};
   return {};
 }
 
@@ -268,10 +330,12 @@ sys::Result<std::unique_ptr<Player>> Player::resolve_inline(const bifs::Url& url
     const std::string key = fmt::format("{}#{}", std::filesystem::weakly_canonical(path, ignored).string(), choice.es_id);
     if (std::find(ancestry_.begin(), ancestry_.end(), key) != ancestry_.end())
       return sys::make_error(sys::Errc::Invalid, fmt::format("{}: an Inline scene that includes itself", path));
-    return open_nested(path, options_, choice, ancestry_, source);
+    PlayerOptions nested = options_;
+    nested.face_links.clear();  // they name this file's Faces and streams
+    return open_nested(path, nested, choice, ancestry_, source);
   };
 
-  if (const auto od_id = od_id_of(url)) {
+  if (const auto od_id = object_descriptor_id(url)) {
     if (source_ == Source::Text)
       return sys::make_error(sys::Errc::Unsupported, fmt::format("{}: a text scene has no OD {}", path_, *od_id));
     const sys::od::ObjectDescriptor* od = objects_.find(*od_id);

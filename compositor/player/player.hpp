@@ -2,7 +2,9 @@
 // composition time; scene time is seconds since the scene started, 0 at the first BIFS AU). A
 // Player reads an MP4 file AU by AU, applies the OD and BIFS command AUs due by a given time to
 // an OD table and a scene graph, runs the scene's behaviour (BehaviorEngine) at that time, and
-// resolves Inline nodes (VRML97 §6.25, 14496-1 §9.4.2 Inline) into scenes of their own.
+// resolves Inline nodes (VRML97 §6.25, 14496-1 §9.4.2 Inline) into scenes of their own. The
+// file's FBA tracks are decoded in step and each frame, when due, is written into the FAP node
+// of the Face the stream is bound to (face_links.hpp; ../shared/spec/face-nodes.md §3, §10).
 #pragma once
 
 #include <cstdint>
@@ -16,6 +18,8 @@
 
 #include "bifs/scene/scene_graph.hpp"
 #include "compositor/player/behaviors.hpp"
+#include "compositor/player/face_links.hpp"
+#include "compositor/player/fba_tracks.hpp"
 #include "compositor/player/scene_streams.hpp"
 #include "systems/core/limits.hpp"
 #include "systems/core/parse_context.hpp"
@@ -29,6 +33,9 @@ struct PlayerOptions {
   systems::Strictness strictness = systems::Strictness::Normal;
   // Inline scenes nest at most this deep (a scene including itself is refused at any depth).
   unsigned max_inline_depth = 8;
+  // `--link FACE=ES_ID`: binds FBA streams to Faces before the automatic rule (face_links.hpp).
+  // They apply to this file's scene, not to Inline scenes.
+  std::vector<FaceLinkOverride> face_links;
 };
 
 struct SceneSize {
@@ -69,6 +76,14 @@ class Player {
   // OD and BIFS access units applied since the file was (re)opened.
   std::uint64_t access_units_applied() const { return applied_; }
 
+  // The FBA streams of the file (those of the root scene's player; an Inline "od:N" scene of the
+  // same file reads none) and the Faces they animate now, with the reason for each binding and
+  // the warnings of the last resolution. Bindings are resolved again after each AU applied.
+  // open() fails when an override names no Face or no FBA stream at time 0; later, such an
+  // override is warned about and nothing is bound.
+  const std::vector<std::uint32_t>& fba_streams() const { return fba_streams_; }
+  const FaceLinks& face_links() const { return face_links_; }
+
   // The scene an Inline node shows, or nullptr while there is none (its url is empty, not
   // supported, names an OD not received yet, or would nest too deep or include itself). Its url
   // items are tried in order: "od:N" or an OD id naming a BIFS stream of this file (decoded into
@@ -97,6 +112,10 @@ class Player {
   // so it is complete at time 0.
   systems::Result<void> load_text_scene();
   void warn_once(const std::string& key, std::string message);
+  // Resolves the Face bindings (after AUs were applied) and writes each bound stream's frame due
+  // at `seconds` into its Face's FAP node when the frame or the binding is new.
+  systems::Result<void> update_faces(double seconds);
+  systems::Result<void> write_frame(const FaceLink& link, const visual::FapFrame& frame);
 
   std::string path_;
   PlayerOptions options_;
@@ -118,6 +137,19 @@ class Player {
   bool started_ = false;
   double end_time_ = 0;
   std::map<const bifs::Node*, std::unique_ptr<Nested>> inlines_;
+  std::vector<std::uint32_t> fba_streams_;
+  std::map<std::uint32_t, FbaTrackCursor> fba_cursors_;  // by ES_ID, opened when first bound
+  std::set<std::uint32_t> failed_fba_streams_;           // stopped after an error (warned)
+  FaceLinks face_links_;
+  std::optional<std::uint64_t> links_resolved_at_;  // applied_ when the links were resolved
+  // What a Face's FAP node last received from a stream: a frame is written once, so that BIFS
+  // commands may change the node between frames.
+  struct Written {
+    std::weak_ptr<const bifs::Node> face, fap;
+    std::uint32_t es_id = 0;
+    std::uint64_t frame = 0;
+  };
+  std::vector<Written> written_;
   std::vector<std::string> warnings_;
   std::set<std::string> warned_;
 };

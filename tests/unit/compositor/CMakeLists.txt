@@ -27,3 +27,6 @@ target_link_libraries(frame_renderer_tests PRIVATE m4face::compositor m4face_sam
 
 m4face_add_test(face_links_tests face_links_test.cpp)
 target_link_libraries(face_links_tests PRIVATE m4face::compositor)
+
+m4face_add_test(face_player_tests face_player_test.cpp)
+target_link_libraries(face_player_tests PRIVATE m4face::compositor m4face_sample_file)
