@@ -1,4 +1,5 @@
-// m4face info FILE [--json]: the systems layer of an MP4 file (schema: docs/info-json.md).
+// m4face info FILE [--json] [--link FACE=ES_ID]: the systems layer of an MP4 file and which Face
+// each FBA stream animates (schema: docs/info-json.md).
 #include <cstdio>
 #include <iostream>
 
@@ -6,6 +7,7 @@
 
 #include "apps/m4face/commands.hpp"
 #include "apps/m4face/descriptor_json.hpp"
+#include "compositor/player/player.hpp"
 #include "systems/demux/report.hpp"
 
 namespace m4f::app {
@@ -19,7 +21,63 @@ struct InfoOptions {
   std::string path;
   bool json = false;
   bool strict = false;
+  std::vector<std::string> links;
 };
+
+// The Face bindings the player makes at time 0, or why there are none.
+struct FaceBinding {
+  std::vector<std::uint32_t> fba_streams;
+  compositor::FaceLinks links;
+  std::string error;  // the player did not open (no scene, a bad --link, …)
+};
+
+FaceBinding face_binding(const InfoOptions& options) {
+  FaceBinding out;
+  compositor::PlayerOptions player_options;
+  player_options.strictness = options.strict ? sys::Strictness::Strict : sys::Strictness::Normal;
+  for (const std::string& text : options.links) {
+    auto link = compositor::parse_face_link(text);
+    if (!link) {
+      out.error = link.error().describe();
+      return out;
+    }
+    player_options.face_links.push_back(std::move(*link));
+  }
+  auto player = compositor::Player::open(options.path, player_options);
+  if (!player) {
+    out.error = player.error().describe();
+    return out;
+  }
+  out.fba_streams = (*player)->fba_streams();
+  out.links = (*player)->face_links();
+  return out;
+}
+
+json binding_json(const FaceBinding& binding) {
+  json links = json::array();
+  for (const auto& link : binding.links.links) {
+    links.push_back({{"es_id", link.es_id},
+                     {"face", link.face->name().empty() ? json(nullptr) : json(link.face->name())},
+                     {"face_node_id", link.face->id() != 0 ? json(link.face->id()) : json(nullptr)},
+                     {"reason", compositor::face_link_reason_name(link.reason)},
+                     {"why", link.why}});
+  }
+  return {{"fba_streams", binding.fba_streams},
+          {"links", links},
+          {"warnings", binding.links.warnings},
+          {"error", binding.error.empty() ? json(nullptr) : json(binding.error)}};
+}
+
+std::string binding_text(const FaceBinding& binding) {
+  if (!binding.error.empty()) return fmt::format("Face binding: not resolved: {}\n", binding.error);
+  if (binding.fba_streams.empty()) return "Face binding: no FBA stream\n";
+  std::string out;
+  for (const auto& link : binding.links.links)
+    out += fmt::format("Face binding: ES {} animates Face {} ({}: {})\n", link.es_id, compositor::describe_face(*link.face),
+                       compositor::face_link_reason_name(link.reason), link.why);
+  for (const auto& warning : binding.links.warnings) out += fmt::format("Face binding: {}\n", warning);
+  return out;
+}
 
 const char* media_header_name(sys::mp4::MediaHeaderKind kind) {
   switch (kind) {
@@ -89,7 +147,7 @@ json stream_json(const sys::demux::StreamReport& s) {
   return out;
 }
 
-json report_json(const sys::demux::FileReport& report, const sys::mp4::Movie& movie) {
+json report_json(const sys::demux::FileReport& report, const sys::mp4::Movie& movie, const FaceBinding& binding) {
   json brands = json::array();
   json file_type = nullptr;
   if (movie.file_type) {
@@ -121,10 +179,11 @@ json report_json(const sys::demux::FileReport& report, const sys::mp4::Movie& mo
           {"iod", report.iod ? to_json(*report.iod) : json(nullptr)},
           {"streams", streams},
           {"od_access_units", units},
+          {"face_binding", binding_json(binding)},
           {"warnings", warnings}};
 }
 
-void print_text(const sys::demux::FileReport& report, const sys::mp4::Movie& movie) {
+void print_text(const sys::demux::FileReport& report, const sys::mp4::Movie& movie, const FaceBinding& binding) {
   std::string out = fmt::format("{}: {} bytes", report.path, report.file_size);
   if (movie.file_type) {
     out += fmt::format(", brand {}", sys::fourcc_to_string(movie.file_type->major_brand));
@@ -181,6 +240,7 @@ void print_text(const sys::demux::FileReport& report, const sys::mp4::Movie& mov
     if (!u.error.empty()) out += "  error: " + u.error + "\n";
     for (const auto& c : u.commands) out += describe(c, "  ");
   }
+  out += binding_text(binding);
   std::fputs(out.c_str(), stdout);
 }
 
@@ -197,12 +257,17 @@ int run_info(const InfoOptions& options) {
     std::fprintf(stderr, "m4face info: %s\n", report.error().describe().c_str());
     return 1;
   }
+  const FaceBinding binding = face_binding(options);
   if (options.json) {
-    std::cout << report_json(*report, demuxer->movie()).dump(2) << "\n";
+    std::cout << report_json(*report, demuxer->movie(), binding).dump(2) << "\n";
   } else {
-    print_text(*report, demuxer->movie());
+    print_text(*report, demuxer->movie(), binding);
   }
   for (const auto& warning : report->warnings) std::fprintf(stderr, "m4face info: warning: %s\n", warning.describe().c_str());
+  if (!binding.error.empty() && !options.links.empty()) {
+    std::fprintf(stderr, "m4face info: %s\n", binding.error.c_str());
+    return 1;
+  }
   int failures = 0;
   for (const auto& s : report->streams) failures += s.decoded_info_error.empty() ? 0 : 1;
   for (const auto& u : report->od_access_units) failures += u.error.empty() ? 0 : 1;
@@ -220,6 +285,7 @@ Runner add_info_command(CLI::App& app) {
   app.add_option("file", options->path, "MP4 file")->required();
   app.add_flag("--json", options->json, "print JSON (schema m4face-info/1, docs/info-json.md)");
   app.add_flag("--strict", options->strict, "report every deviation from the standard (conformance mode)");
+  add_link_option(app, options->links);
   return [options] { return run_info(*options); };
 }
 

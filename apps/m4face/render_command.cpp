@@ -34,6 +34,7 @@ struct RenderOptions {
   std::optional<double> to;
   std::string format;
   bool json = false;
+  std::vector<std::string> links;
 };
 
 struct SnapshotOptions {
@@ -41,6 +42,7 @@ struct SnapshotOptions {
   std::string output;
   std::string size;
   double at = 0;
+  std::vector<std::string> links;
 };
 
 // "640x480" -> 640, 480; false when malformed.
@@ -62,10 +64,15 @@ void print_warnings(const char* command, FrameRenderer& session) {
   for (const auto& warning : session.take_warnings()) std::fprintf(stderr, "m4face %s: warning: %s\n", command, warning.c_str());
 }
 
-systems::Result<std::unique_ptr<FrameRenderer>> open_session(const std::string& path, const std::string& size) {
+systems::Result<std::unique_ptr<FrameRenderer>> open_session(const std::string& path, const std::string& size,
+                                                             const std::vector<std::string>& links) {
   compositor::FrameRendererOptions options;
   if (!size.empty() && !parse_size(size, options.width, options.height))
     return systems::make_error(systems::Errc::Invalid, fmt::format("--size {}: expected WIDTHxHEIGHT, e.g. 640x480", size));
+  for (const std::string& link : links) {
+    M4F_TRY_ASSIGN(auto parsed, compositor::parse_face_link(link));
+    options.player.face_links.push_back(std::move(parsed));
+  }
   return FrameRenderer::open(path, options);
 }
 
@@ -103,7 +110,7 @@ systems::Result<std::unique_ptr<compositor::FrameSink>> open_sink(const std::str
 int run_render(const RenderOptions& o) {
   if (!(o.fps > 0 && o.fps <= 1000)) return fail("render", fmt::format("--fps {}: expected a rate in (0, 1000]", o.fps));
   if (!(o.from >= 0)) return fail("render", "--from must be 0 or later");
-  auto session = open_session(o.path, o.size);
+  auto session = open_session(o.path, o.size, o.links);
   if (!session) return fail("render", session.error().describe());
   const double end = o.to.value_or(std::max((*session)->player().end_time(), o.from));
   if (end < o.from) return fail("render", fmt::format("--to {} is before --from {}", end, o.from));
@@ -161,7 +168,7 @@ int run_render(const RenderOptions& o) {
 
 int run_snapshot(const SnapshotOptions& o) {
   if (!(o.at >= 0)) return fail("snapshot", "--at must be 0 or later");
-  auto session = open_session(o.path, o.size);
+  auto session = open_session(o.path, o.size, o.links);
   if (!session) return fail("snapshot", session.error().describe());
   auto frame = (*session)->render_at(o.at);
   print_warnings("snapshot", **session);
@@ -185,6 +192,7 @@ Runner add_render_command(CLI::App& app) {
   app.add_option("--format", options->format, "png, y4m or rgba (default: from the output)")
       ->check(CLI::IsMember({"png", "y4m", "rgba"}));
   app.add_flag("--json", options->json, "print a JSON summary on stdout (not with -o -)");
+  add_link_option(app, options->links);
   return [options] { return run_render(*options); };
 }
 
@@ -194,6 +202,7 @@ Runner add_snapshot_command(CLI::App& app) {
   app.add_option("--at", options->at, "scene time in seconds (default 0)");
   app.add_option("-o,--output", options->output, "PNG file to write")->required();
   app.add_option("--size", options->size, "frame size WIDTHxHEIGHT (default: the scene's size, else 640x480)");
+  add_link_option(app, options->links);
   return [options] { return run_snapshot(*options); };
 }
 
