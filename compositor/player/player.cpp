@@ -191,7 +191,8 @@ sys::Result<void> Player::advance_to(double seconds) {
 }
 
 sys::Result<void> Player::update_faces(double seconds) {
-  if (fba_streams_.empty()) return {};
+  // Nothing to bind before the scene arrives (its first BIFS AU may come after time 0).
+  if (fba_streams_.empty() || !graph_.root()) return {};
   if (links_resolved_at_ != applied_) {
     const bool first = !links_resolved_at_.has_value();
     links_resolved_at_ = applied_;

@@ -79,8 +79,9 @@ class Player {
   // The FBA streams of the file (those of the root scene's player; an Inline "od:N" scene of the
   // same file reads none) and the Faces they animate now, with the reason for each binding and
   // the warnings of the last resolution. Bindings are resolved again after each AU applied.
-  // open() fails when an override names no Face or no FBA stream at time 0; later, such an
-  // override is warned about and nothing is bound.
+  // The first resolution once the scene has a root (at open, when the scene starts at time 0)
+  // fails when an override names no Face or no FBA stream; later, such an override is warned
+  // about and nothing is bound.
   const std::vector<std::uint32_t>& fba_streams() const { return fba_streams_; }
   const FaceLinks& face_links() const { return face_links_; }
 
