@@ -1,5 +1,6 @@
 #include "tests/support/face_movie.hpp"
 
+#include <algorithm>
 #include <optional>
 
 #include <fmt/format.h>
@@ -73,6 +74,7 @@ sys::Result<void> write_face_movie(const std::filesystem::path& path, const Face
     std::size_t track;
     std::vector<visual::fba::FbaPacket> packets;
     std::int32_t offset;
+    unsigned per_unit;
   };
   std::vector<Coded> coded;
   for (const FbaTrackSpec& track : spec.fba_tracks) {
@@ -91,17 +93,19 @@ sys::Result<void> write_face_movie(const std::filesystem::path& path, const Face
     M4F_TRY_ASSIGN(auto packets, visual::fba::encode_all(encoder, track.frames));
     if (!packets.empty() && packets.front().frame_index != 0)
       return sys::make_error(sys::Errc::Invalid, fmt::format("FBA track {}: the encoder skipped the first frame", track.es_id));
-    coded.push_back({index, std::move(packets), std::int32_t(track.start_frame)});
+    coded.push_back({index, std::move(packets), std::int32_t(track.start_frame), std::max(1u, track.frames_per_access_unit)});
   }
 
   M4F_TRY(writer.write_sample(scene_track, scene_unit, 1000, true));
   if (od_track) M4F_TRY(writer.write_sample(*od_track, od::encode_od_commands(std::vector<od::Command>{update}), 1000, true));
   for (const Coded& track : coded) {
-    for (std::size_t i = 0; i < track.packets.size(); ++i) {
-      const auto& packet = track.packets[i];
-      const std::uint64_t next = i + 1 < track.packets.size() ? track.packets[i + 1].frame_index : packet.frame_index + 1;
-      M4F_TRY(writer.write_sample(track.track, packet.bytes, std::uint32_t(next - packet.frame_index), packet.intra,
-                                  track.offset));
+    for (std::size_t i = 0; i < track.packets.size(); i += track.per_unit) {
+      const std::size_t end = std::min(track.packets.size(), i + track.per_unit);
+      std::vector<std::uint8_t> unit;
+      for (std::size_t k = i; k < end; ++k) unit.insert(unit.end(), track.packets[k].bytes.begin(), track.packets[k].bytes.end());
+      const std::uint64_t first = track.packets[i].frame_index;
+      const std::uint64_t next = end < track.packets.size() ? track.packets[end].frame_index : track.packets[end - 1].frame_index + 1;
+      M4F_TRY(writer.write_sample(track.track, unit, std::uint32_t(next - first), track.packets[i].intra, track.offset));
     }
   }
   return writer.finish();

@@ -1,7 +1,7 @@
 // MP4 files with a Face scene and FBA tracks, written with our own Mp4Writer for tests of the
 // player, the renderer and the face animation: a BIFS track (ES 1) holding the scene given as
 // BT/VRML text, an OD track (ES 2, when an FBA track has an OD) whose first AU declares those ODs, and the FBA
-// tracks, each frame its own AU (decision F16) at `frame_rate` Hz, coded losslessly so that the
+// tracks, each frame its own AU (decision F16) or several planes to an AU, at `frame_rate` Hz, coded losslessly so that the
 // decoded values are those given.
 #pragma once
 
@@ -21,6 +21,8 @@ struct FbaTrackSpec {
   std::optional<std::uint16_t> od_id = 10;  // the OD that lists it (none: not declared)
   unsigned frame_rate = 25;                 // frame i is due at (start_frame + i) / frame_rate s
   unsigned start_frame = 0;                 // a composition offset of this many frames on every AU
+  unsigned frames_per_access_unit = 1;      // more: an AU holds that many planes, the later ones
+                                            // timed by the stream's frame rate
   std::vector<visual::FapFrame> frames;
 };
 

@@ -95,6 +95,26 @@ TEST(FacePlayer, TheFapNodeHoldsTheFrameDueAtEachTime) {
   EXPECT_TRUE(player.take_warnings().empty());
 }
 
+TEST(FacePlayer, FramesAfterTheFirstOfAnAccessUnitFollowAtTheStreamsRate) {
+  const auto path = temp_file("grouped.mp4");
+  test::FaceMovieSpec spec;
+  spec.scene = "DEF Talker Face { fap DEF Faps FAP {} }";
+  test::FbaTrackSpec track;
+  track.frames_per_access_unit = 3;  // AUs at 0, 0.12, 0.24 s; their planes 0.04 s apart
+  track.frames = counting_frames(9, 3);
+  spec.fba_tracks = {track};
+  ASSERT_TRUE(test::write_face_movie(path, spec));
+  auto opened = Player::open(path.string());
+  ASSERT_TRUE(opened) << opened.error().describe();
+  for (const unsigned frame : {0u, 1u, 2u, 3u, 5u, 7u, 8u}) {
+    ASSERT_TRUE((*opened)->advance_to(frame / 25.0));
+    expect_holds(fap_of(**opened, "Faps"), test::counting_frame(frame, 3), "frame " + std::to_string(frame));
+    ASSERT_TRUE((*opened)->advance_to((frame + 0.9) / 25.0));
+    expect_holds(fap_of(**opened, "Faps"), test::counting_frame(frame, 3), "after frame " + std::to_string(frame));
+  }
+  EXPECT_TRUE((*opened)->take_warnings().empty());
+}
+
 TEST(FacePlayer, AFrameIsWrittenOnceSoCommandsMayChangeTheNodeBetweenFrames) {
   const auto path = temp_file("once.mp4");
   test::FaceMovieSpec spec;
