@@ -38,6 +38,7 @@ systems::Result<void> write_face_movie(const std::filesystem::path& path, const 
 // A frame with values that tell frames and streams apart: FAP 3 (open_jaw) = 10·index + seed,
 // FAP 19 (close_t_l_eyelid) = −(index + seed), FAP 48 (head_pitch) = 3·index − seed; a viseme
 // (select1 index % 15, select2 seed % 15, blend index % 64). The other FAPs are not set.
+// Lossless coding keeps FAP 3 within ±1860: index and seed below about 180.
 visual::FapFrame counting_frame(unsigned index, int seed = 0);
 
 }  // namespace m4f::test

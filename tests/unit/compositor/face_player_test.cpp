@@ -139,6 +139,28 @@ TEST(FacePlayer, AFrameIsWrittenOnceSoCommandsMayChangeTheNodeBetweenFrames) {
   EXPECT_EQ(fap_of(player, "Faps").value(3), 10);
 }
 
+TEST(FacePlayer, ALongStreamUpdatesTheNodesInPlace) {
+  const auto path = temp_file("long.mp4");
+  test::FaceMovieSpec spec;
+  spec.scene = "DEF Talker Face { fap DEF Faps FAP {} }";
+  test::FbaTrackSpec track;
+  for (unsigned i = 0; i < 3000; ++i) track.frames.push_back(test::counting_frame(i % 150, 0));  // within FAP 3's range
+  spec.fba_tracks = {track};
+  const auto written = test::write_face_movie(path, spec);
+  ASSERT_TRUE(written) << written.error().describe();
+  auto opened = Player::open(path.string());
+  ASSERT_TRUE(opened) << opened.error().describe();
+  Player& player = **opened;
+  const std::uint64_t nodes = player.graph().node_count();  // the Viseme node included
+  const std::uint64_t created = player.graph().nodes_created();
+  for (unsigned frame = 1; frame < 3000; frame += 13) {
+    ASSERT_TRUE(player.advance_to(frame / 25.0));
+    ASSERT_EQ(fap_of(player, "Faps").value(3), int(10 * (frame % 150)));
+  }
+  EXPECT_EQ(player.graph().node_count(), nodes);
+  EXPECT_EQ(player.graph().nodes_created(), created);
+}
+
 TEST(FacePlayer, AFaceWithoutAFapNodeGetsOne) {
   const auto path = temp_file("bare.mp4");
   test::FaceMovieSpec spec;
