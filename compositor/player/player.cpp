@@ -242,6 +242,7 @@ sys::Result<void> Player::write_frame(const FaceLink& link, const visual::FapFra
                           fap->type_name(), link.es_id));
     return {};
   }
+  std::erase_if(written_, [](const Written& w) { return w.face.expired(); });  // Faces a command removed
   auto entry = std::find_if(written_.begin(), written_.end(), [&](const Written& w) { return w.face.lock() == link.face; });
   if (entry != written_.end() && fap && entry->fap.lock() == fap && entry->es_id == link.es_id && entry->frame == frame.number)
     return {};
