@@ -4,7 +4,7 @@ add_library(m4face_visual STATIC
   fba/fba_reader.cpp fba/fap_evaluation.cpp
   face/face_model.cpp face/default_model.cpp ${CMAKE_CURRENT_BINARY_DIR}/assets/default_face_glb.cpp
   face/mesh_topology.cpp face/fap_interpretation.cpp face/face_expressions.cpp
-  face/face_animator.cpp face/rendered_face.cpp face/fap_source.cpp face/face_export.cpp)
+  face/face_animator.cpp face/rendered_face.cpp face/fap_source.cpp face/face_export.cpp face/fap_node.cpp)
 add_library(m4face::visual ALIAS m4face_visual)
 set_target_properties(m4face_visual PROPERTIES EXPORT_NAME visual OUTPUT_NAME m4face_visual
                       POSITION_INDEPENDENT_CODE ON)
