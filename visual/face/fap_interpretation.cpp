@@ -263,6 +263,24 @@ systems::Result<FapInterpretation> FapInterpretation::create(const FaceModel& mo
   const float brow_span = glm::distance(at({4, 1}), at({4, 2}));
   const float ear_size = std::max(glm::distance(at({10, 1}), at({10, 5})), glm::distance(at({10, 2}), at({10, 6})));
   const float tongue_length = glm::distance(at({6, 1}), at({6, 2}));
+  // A brow's fields leave the eyes' openings and the nose between them: near the rims the skin
+  // stays, so a frown does not fold the eyelids. brow_height is the nearest a brow point lies.
+  std::vector<std::uint32_t> eye_rims;
+  for (FeaturePointId lid : {FeaturePointId{3, 1}, FeaturePointId{3, 2}}) {
+    if (const auto rim = nearest_rim_vertex(skin_topology, ref(lid).vertex, 0.3f * es0)) {
+      const auto loop = skin_topology.boundary_loop(*rim);
+      eye_rims.insert(eye_rims.end(), loop.begin(), loop.end());
+    }
+  }
+  const auto to_eyes = skin_topology.surface_distance(eye_rims, kInfinity);
+  float brow_height = kInfinity;
+  for (FeaturePointId brow : {FeaturePointId{4, 1}, FeaturePointId{4, 2}, FeaturePointId{4, 3}, FeaturePointId{4, 4},
+                              FeaturePointId{4, 5}, FeaturePointId{4, 6}}) {
+    brow_height = std::min(brow_height, to_eyes[ref(brow).vertex]);
+  }
+  if (!std::isfinite(brow_height) || !(brow_height > 0)) {
+    return make_error(Errc::Invalid, "the face model's brows are not above eye openings on its skin");
+  }
   const std::vector<FieldSpec> specs{
       {18, 0.35f * mw0, 0, true},
       {31, 0, 1, false}, {33, 0, 1, false}, {35, 0, 1, false},
@@ -292,7 +310,8 @@ systems::Result<FapInterpretation> FapInterpretation::create(const FaceModel& mo
           radius = std::min(radius, d);
         }
       }
-      if (!std::isfinite(radius)) radius = 0.3f * es0;
+      // Overlapping their neighbours, so that the brow lifts as one (the sets are mixed below).
+      radius = std::isfinite(radius) ? 1.5f * radius : 0.3f * es0;
     }
     if (!(radius > 0)) {
       return make_error(Errc::Invalid, fmt::format("the face model's feature points of FAP {} coincide", specs[s].fap));
@@ -302,22 +321,58 @@ systems::Result<FapInterpretation> FapInterpretation::create(const FaceModel& mo
     for (std::uint32_t v = 0; v < distance_of[s].size(); ++v) {
       float weight = falloff(distance_of[s][v] / radius);
       if (specs[s].lower_face_only && point.mesh == built.skin_) weight *= 1 - upper_share[v];
+      if (specs[s].set != 0 && point.mesh == built.skin_) weight *= smoothstep(0.2f * brow_height, 0.9f * brow_height, to_eyes[v]);
       if (weight > 1e-4f) field.vertices.push_back({v, weight});
     }
     built.fields_.push_back(std::move(field));
   }
-  // Overlapping fields of one set share a vertex without moving it further than the largest.
+  // The fields of one set overlap (so the brow moves as one between its points) and are mixed so
+  // that each point still moves by exactly its FAP: the amounts solve weights × amounts = values
+  // at the set's points, an interpolation with the fields as kernels.
   for (int set : {1, 2}) {
-    std::vector<float> total(model.meshes[built.skin_].positions.size(), 0.0f);
+    FieldSet mixed;
     for (std::size_t s = 0; s < specs.size(); ++s) {
-      if (specs[s].set == set) {
-        for (const Weighted& w : built.fields_[s].vertices) total[w.vertex] += w.weight;
+      if (specs[s].set == set) mixed.fields.push_back(s);
+    }
+    const std::size_t k = mixed.fields.size();
+    std::vector<double> matrix(k * k), inverse(k * k, 0.0);
+    for (std::size_t i = 0; i < k; ++i) {
+      const VertexRef point = model.feature_points[point_index(fap_info(built.fields_[mixed.fields[i]].fap)->point)];
+      for (std::size_t j = 0; j < k; ++j) {
+        const FieldFap& field = built.fields_[mixed.fields[j]];
+        for (const Weighted& w : field.vertices) {
+          if (w.vertex == point.vertex && field.mesh == point.mesh) matrix[i * k + j] = w.weight;
+        }
+      }
+      inverse[i * k + i] = 1;
+    }
+    // Gauss-Jordan with partial pivoting; the kernels are 1 on their own point, so it is well posed.
+    for (std::size_t c = 0; c < k; ++c) {
+      std::size_t pivot = c;
+      for (std::size_t r = c + 1; r < k; ++r) {
+        if (std::abs(matrix[r * k + c]) > std::abs(matrix[pivot * k + c])) pivot = r;
+      }
+      if (std::abs(matrix[pivot * k + c]) < 1e-6) return make_error(Errc::Invalid, "the face model's brow points coincide");
+      for (std::size_t j = 0; j < k; ++j) {
+        std::swap(matrix[c * k + j], matrix[pivot * k + j]);
+        std::swap(inverse[c * k + j], inverse[pivot * k + j]);
+      }
+      const double scale = matrix[c * k + c];
+      for (std::size_t j = 0; j < k; ++j) {
+        matrix[c * k + j] /= scale;
+        inverse[c * k + j] /= scale;
+      }
+      for (std::size_t r = 0; r < k; ++r) {
+        if (r == c) continue;
+        const double factor = matrix[r * k + c];
+        for (std::size_t j = 0; j < k; ++j) {
+          matrix[r * k + j] -= factor * matrix[c * k + j];
+          inverse[r * k + j] -= factor * inverse[c * k + j];
+        }
       }
     }
-    for (std::size_t s = 0; s < specs.size(); ++s) {
-      if (specs[s].set != set) continue;
-      for (Weighted& w : built.fields_[s].vertices) w.weight /= std::max(1.0f, total[w.vertex]);
-    }
+    mixed.inverse.assign(inverse.begin(), inverse.end());
+    built.field_sets_.push_back(std::move(mixed));
   }
 
   // --- Eyelids --------------------------------------------------------------------------------
@@ -491,8 +546,19 @@ void FapInterpretation::deform(const FapValues& values, DeformedFace& out) const
     moved[skin_] = true;
   }
 
-  for (const FieldFap& field : fields_) {
-    const float amount = value(field.fap);
+  std::vector<float> amounts(fields_.size());
+  for (std::size_t f = 0; f < fields_.size(); ++f) amounts[f] = value(fields_[f].fap);
+  for (const FieldSet& set : field_sets_) {
+    const std::size_t k = set.fields.size();
+    for (std::size_t i = 0; i < k; ++i) {
+      float mixed = 0;
+      for (std::size_t j = 0; j < k; ++j) mixed += set.inverse[i * k + j] * value(fields_[set.fields[j]].fap);
+      amounts[set.fields[i]] = mixed;
+    }
+  }
+  for (std::size_t f = 0; f < fields_.size(); ++f) {
+    const FieldFap& field = fields_[f];
+    const float amount = amounts[f];
     if (amount == 0) continue;
     auto& positions = out.meshes[field.mesh].positions;
     const glm::vec3 step = field.direction * amount;

@@ -11,7 +11,7 @@
 // - eyelids turn about the eyeball centre, so they slide over a sphere;
 // - eyeballs turn rigidly about their centres; the pupil widens within the iris;
 // - brows, cheeks, nose, chin and ears: raised-cosine fields around their feature points, in
-//   surface distance, normalised where neighbouring fields overlap;
+//   surface distance; the brow's three fields overlap and are mixed to stay exact at the points;
 // - tongue: tip and body fields, and the roll of its sides;
 // - head: turns about 7.1, the neck blending down to its base.
 #pragma once
@@ -67,6 +67,11 @@ class FapInterpretation {
     glm::vec3 direction;  // model units per FAP unit at weight 1
     std::vector<Weighted> vertices;
   };
+  // Fields that overlap and are mixed so that each moves its own point by exactly its FAP.
+  struct FieldSet {
+    std::vector<std::size_t> fields;  // into fields_
+    std::vector<float> inverse;       // k × k, row-major: amounts = inverse × values
+  };
   // A lip vertex: where it is along the mouth and between the contours, and how much it follows.
   struct LipVertex {
     std::uint32_t vertex;
@@ -104,6 +109,7 @@ class FapInterpretation {
   std::vector<MeshTopology> topology_;
   std::uint32_t skin_ = 0;
   std::vector<FieldFap> fields_;
+  std::vector<FieldSet> field_sets_;
   std::vector<LipVertex> lips_;
   std::array<LipCurve, 4> lip_curves_{};  // inner upper, inner lower, outer upper, outer lower
   std::vector<Eyelid> eyelids_;
