@@ -281,7 +281,7 @@ std::vector<std::uint32_t> boundary_loop(const std::vector<std::uint32_t>& trian
 // Head proportions in cm around kHeadCentre (chin at y −9.4 from the canonical face, crown at
 // +13.4: 2.28 dm chin to crown).
 constexpr vec3 kHeadCentre{0, 1.0f, -4.5f};
-constexpr float kHeadHalfWidth = 7.6f, kHeadUp = 12.4f, kHeadDown = 9.0f, kHeadBack = 9.6f, kHeadFront = 9.0f;
+constexpr float kHeadHalfWidth = 7.6f, kHeadUp = 12.4f, kHeadDown = 9.0f, kHeadBack = 10.2f, kHeadFront = 9.0f;
 constexpr float kNeckCentreZ = -5.4f, kNeckHalfWidth = 5.2f, kNeckHalfDepth = 5.7f, kNeckBottom = -21.0f;
 
 float head_radius(vec3 d) {
@@ -330,7 +330,7 @@ Loft loft_back_of_head(Mesh& skin, const std::vector<std::uint32_t>& oval, const
       const vec3 d = glm::normalize((1 - t) * (1 - t) * d0 + 2 * t * (1 - t) * control + t * t * d1);
       const float w0 = 1 - smoothstep(0.0f, 0.6f, t), w1 = smoothstep(0.55f, 1.0f, t);
       const float over_skull = head_radius(d) + w0 * (r0 - head_radius(d0)) + w1 * (r1 - head_radius(d1));
-      const float under_jaw = r0 + (r1 - r0) * t + 2.0f * t * (1 - t);
+      const float under_jaw = r0 + (r1 - r0) * t + 0.8f * t * (1 - t);
       vec3 p = kHeadCentre + (skull * over_skull + (1 - skull) * under_jaw) * d;
       // Leave the face along its own surface, for a smooth join.
       const float along = smoothstep(0.25f, 0.0f, t);
@@ -463,7 +463,7 @@ struct Ear {
 
 Ear add_ear(Mesh& skin, bool left, vec2 plain_uv) {
   const float side = left ? 1.0f : -1.0f;
-  const vec3 centre{side * 7.2f, 0.7f, -4.9f};
+  const vec3 centre{side * 7.2f, 0.7f, -4.5f};
   const float half_height = 3.1f, half_width = 1.75f;
   const float tilt = 0.25f;  // the ear leans back
   const vec3 up = glm::normalize(vec3(0, std::cos(tilt), -std::sin(tilt)));
@@ -691,7 +691,7 @@ Mesh make_mouth_cavity(vec3 bite_front) {
 
 // ---- Skin texture ------------------------------------------------------------------------------
 
-constexpr int kTextureSize = 512;
+constexpr int kTextureSize = 1024;
 constexpr vec2 kPlainSkinUv{0.03f, 0.03f};  // a texel of bare skin, for the parts without a face UV
 
 float polygon_distance(vec2 p, const std::vector<vec2>& polygon) {  // signed: negative inside
@@ -705,6 +705,21 @@ float polygon_distance(vec2 p, const std::vector<vec2>& polygon) {  // signed: n
     if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x)) inside = !inside;
   }
   return inside ? -best : best;
+}
+
+// A closed Catmull-Rom curve through the points, `samples` per span: the landmark outlines would
+// otherwise show as polygons.
+std::vector<vec2> rounded(const std::vector<vec2>& points, int samples) {
+  std::vector<vec2> out;
+  const std::size_t n = points.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const vec2 p0 = points[(i + n - 1) % n], p1 = points[i], p2 = points[(i + 1) % n], p3 = points[(i + 2) % n];
+    for (int k = 0; k < samples; ++k) {
+      const float t = float(k) / float(samples), t2 = t * t, t3 = t2 * t;
+      out.push_back(0.5f * (2.0f * p1 + (p2 - p0) * t + (2.0f * p0 - 5.0f * p1 + 4.0f * p2 - p3) * t2 + (3.0f * p1 - p0 - 3.0f * p2 + p3) * t3));
+    }
+  }
+  return out;
 }
 
 float polyline_distance(vec2 p, const std::vector<vec2>& line) {
@@ -737,6 +752,8 @@ std::vector<std::uint8_t> paint_skin(const ObjFace& face) {
     const auto& loop = e == 0 ? kRightEyeLoop : kLeftEyeLoop;
     for (int k = 0; k <= 8; ++k) lashes[e].push_back(face.texcoords[loop[std::size_t(k)]]);
   }
+  lips = rounded(lips, 6);
+  for (auto& b : brows) b = rounded(b, 6);
   const vec2 cheeks[2] = {face.texcoords[50], face.texcoords[280]};
   const vec3 skin{0.86f, 0.66f, 0.55f}, lip{0.70f, 0.33f, 0.33f}, brow{0.23f, 0.15f, 0.1f}, lash{0.2f, 0.13f, 0.1f}, blush{0.85f, 0.5f, 0.45f};
   std::vector<std::uint8_t> pixels(std::size_t(kTextureSize) * kTextureSize * 3);
@@ -914,7 +931,7 @@ int main(int argc, char** argv) {
     std::vector<std::uint32_t> movable;
     for (std::size_t k = 1; k + 1 < loft.rings.size(); ++k) movable.insert(movable.end(), loft.rings[k].begin(), loft.rings[k].end());
     std::set<std::uint32_t> band(oval.begin(), oval.end());
-    for (int step = 0; step < 4; ++step) {
+    for (int step = 0; step < 8; ++step) {
       std::set<std::uint32_t> grown = band;
       for (std::size_t t = 0; t < face.triangles.size(); t += 3) {
         for (int k = 0; k < 3; ++k) {
@@ -925,7 +942,7 @@ int main(int argc, char** argv) {
     }
     movable.insert(movable.end(), band.begin(), band.end());
     const std::vector<std::int64_t> partners = mirror_partners(skin, 0.06f);
-    smooth(skin, movable, 20);
+    smooth(skin, movable, 30);
     symmetrize(skin, partners);
   }
   // Feature point 7.1, the top of the spine, as the centre of a small disc inside the neck.

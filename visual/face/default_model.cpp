@@ -44,20 +44,30 @@ using systems::Result;
 constexpr std::array<std::string_view, kFacePartCount> kPartNames{"Skin",         "Hair",       "EyeballLeft", "EyeballRight",
                                                                   "TeethUpper",   "TeethLower", "Tongue",      "MouthCavity"};
 
+// tinygltf's Value::Get asserts the value's kind; these return a null value instead.
+const tinygltf::Value& member(const tinygltf::Value& value, const char* key) {
+  static const tinygltf::Value null;
+  return value.IsObject() ? value.Get(key) : null;
+}
+const tinygltf::Value& element(const tinygltf::Value& value, std::size_t index) {
+  static const tinygltf::Value null;
+  return value.IsArray() && index < value.ArrayLen() ? value.Get(int(index)) : null;
+}
+
 class Reader {
  public:
   Reader(const tinygltf::Model& gltf, std::string_view name, const FaceModelLimits& limits) : gltf_(gltf), name_(name), limits_(limits) {}
 
   Result<FaceModel> read() {
     FaceModel model;
-    const tinygltf::Value& m4face = gltf_.extras.Get("m4face");
+    const tinygltf::Value& m4face = member(gltf_.extras, "m4face");
     if (!m4face.IsObject()) return fail("extras", "no m4face object");
-    if (!m4face.Get("version").IsInt() || m4face.Get("version").Get<int>() != 1) return fail("extras.m4face.version", "not version 1");
-    if (m4face.Get("name").IsString()) model.name = m4face.Get("name").Get<std::string>();
+    if (!member(m4face, "version").IsInt() || member(m4face, "version").Get<int>() != 1) return fail("extras.m4face.version", "not version 1");
+    if (member(m4face, "name").IsString()) model.name = member(m4face, "name").Get<std::string>();
     if (gltf_.meshes.empty() || gltf_.meshes.size() > limits_.max_meshes) {
       return fail("meshes", fmt::format("{} meshes, expected 1 to {}", gltf_.meshes.size(), limits_.max_meshes));
     }
-    const tinygltf::Value& parts = m4face.Get("parts");
+    const tinygltf::Value& parts = member(m4face, "parts");
     if (!parts.IsArray() || parts.ArrayLen() != gltf_.meshes.size()) return fail("extras.m4face.parts", "not one part name per mesh");
     for (std::size_t i = 0; i < gltf_.images.size(); ++i) {
       const tinygltf::Image& image = gltf_.images[i];
@@ -70,15 +80,15 @@ class Reader {
     for (std::size_t i = 0; i < gltf_.meshes.size(); ++i) {
       const std::string context = fmt::format("meshes[{}]", i);
       FaceMesh mesh;
-      const tinygltf::Value& part = parts.Get(int(i));
+      const tinygltf::Value& part = element(parts, i);
       const auto found = part.IsString() ? std::find(kPartNames.begin(), kPartNames.end(), part.Get<std::string>()) : kPartNames.end();
       if (found == kPartNames.end()) return fail(context, "an unknown part name");
       mesh.part = FacePart(found - kPartNames.begin());
       M4F_TRY(read_mesh(gltf_.meshes[i], context, mesh));
       model.meshes.push_back(std::move(mesh));
     }
-    M4F_TRY(read_feature_points(m4face.Get("feature_points"), model));
-    M4F_TRY(read_rig(m4face.Get("rig"), model.rig));
+    M4F_TRY(read_feature_points(member(m4face, "feature_points"), model));
+    M4F_TRY(read_rig(member(m4face, "rig"), model.rig));
     return model;
   }
 
@@ -203,12 +213,12 @@ class Reader {
     const tinygltf::Material& source = gltf_.materials[std::size_t(index)];
     const auto& base = source.pbrMetallicRoughness.baseColorFactor;
     if (base.size() == 4) material.diffuse = {float(base[0]), float(base[1]), float(base[2])};
-    const tinygltf::Value& ours = source.extras.Get("m4face");
+    const tinygltf::Value& ours = member(source.extras, "m4face");
     if (ours.IsObject()) {
-      M4F_TRY_ASSIGN(material.diffuse, vec3(ours.Get("diffuse"), context + ".material.diffuse"));
-      M4F_TRY_ASSIGN(material.specular, vec3(ours.Get("specular"), context + ".material.specular"));
-      M4F_TRY_ASSIGN(material.shininess, number(ours.Get("shininess"), context + ".material.shininess"));
-      M4F_TRY_ASSIGN(material.transparency, number(ours.Get("transparency"), context + ".material.transparency"));
+      M4F_TRY_ASSIGN(material.diffuse, vec3(member(ours, "diffuse"), context + ".material.diffuse"));
+      M4F_TRY_ASSIGN(material.specular, vec3(member(ours, "specular"), context + ".material.specular"));
+      M4F_TRY_ASSIGN(material.shininess, number(member(ours, "shininess"), context + ".material.shininess"));
+      M4F_TRY_ASSIGN(material.transparency, number(member(ours, "transparency"), context + ".material.transparency"));
     }
     if (!finite(material.diffuse) || !(material.shininess >= 0 && material.shininess <= 1) ||
         !(material.transparency >= 0 && material.transparency <= 1)) {
@@ -235,7 +245,7 @@ class Reader {
     if (!value.IsArray() || value.ArrayLen() != 3) return fail(context, "not three numbers");
     glm::vec3 out;
     for (int k = 0; k < 3; ++k) {
-      M4F_TRY_ASSIGN(out[k], number(value.Get(k), context));
+      M4F_TRY_ASSIGN(out[k], number(element(value, std::size_t(k)), context));
     }
     return out;
   }
@@ -245,9 +255,9 @@ class Reader {
     for (std::size_t i = 0; i < kFeaturePointCount; ++i) {
       const std::string label = kFeaturePoints[i].id.label();
       const std::string context = "extras.m4face.feature_points." + label;
-      const tinygltf::Value& ref = points.Get(label);
-      if (!ref.IsArray() || ref.ArrayLen() != 2 || !ref.Get(0).IsInt() || !ref.Get(1).IsInt()) return fail(context, "missing, or not [mesh, vertex]");
-      const int mesh = ref.Get(0).Get<int>(), vertex = ref.Get(1).Get<int>();
+      const tinygltf::Value& ref = member(points, label.c_str());
+      if (!ref.IsArray() || ref.ArrayLen() != 2 || !element(ref, 0).IsInt() || !element(ref, 1).IsInt()) return fail(context, "missing, or not [mesh, vertex]");
+      const int mesh = element(ref, 0).Get<int>(), vertex = element(ref, 1).Get<int>();
       if (mesh < 0 || std::size_t(mesh) >= model.meshes.size() || vertex < 0 || std::size_t(vertex) >= model.meshes[std::size_t(mesh)].positions.size()) {
         return fail(context, "mesh or vertex out of range");
       }
@@ -258,15 +268,15 @@ class Reader {
 
   Result<void> read_rig(const tinygltf::Value& rig, FaceRig& out) const {
     if (!rig.IsObject()) return fail("extras.m4face.rig", "not an object");
-    M4F_TRY_ASSIGN(out.head_pivot, vec3(rig.Get("head_pivot"), "extras.m4face.rig.head_pivot"));
-    M4F_TRY_ASSIGN(out.jaw_pivot, vec3(rig.Get("jaw_pivot"), "extras.m4face.rig.jaw_pivot"));
-    const tinygltf::Value& centres = rig.Get("eyeball_centre");
+    M4F_TRY_ASSIGN(out.head_pivot, vec3(member(rig, "head_pivot"), "extras.m4face.rig.head_pivot"));
+    M4F_TRY_ASSIGN(out.jaw_pivot, vec3(member(rig, "jaw_pivot"), "extras.m4face.rig.jaw_pivot"));
+    const tinygltf::Value& centres = member(rig, "eyeball_centre");
     if (!centres.IsArray() || centres.ArrayLen() != 2) return fail("extras.m4face.rig.eyeball_centre", "not two points");
     for (int e = 0; e < 2; ++e) {
-      M4F_TRY_ASSIGN(out.eyeball_centre[std::size_t(e)], vec3(centres.Get(e), "extras.m4face.rig.eyeball_centre"));
+      M4F_TRY_ASSIGN(out.eyeball_centre[std::size_t(e)], vec3(element(centres, std::size_t(e)), "extras.m4face.rig.eyeball_centre"));
     }
-    M4F_TRY_ASSIGN(out.eyeball_radius, number(rig.Get("eyeball_radius"), "extras.m4face.rig.eyeball_radius"));
-    M4F_TRY_ASSIGN(out.iris_radius, number(rig.Get("iris_radius"), "extras.m4face.rig.iris_radius"));
+    M4F_TRY_ASSIGN(out.eyeball_radius, number(member(rig, "eyeball_radius"), "extras.m4face.rig.eyeball_radius"));
+    M4F_TRY_ASSIGN(out.iris_radius, number(member(rig, "iris_radius"), "extras.m4face.rig.iris_radius"));
     if (!(out.eyeball_radius > 0) || !(out.iris_radius > 0 && out.iris_radius < out.eyeball_radius)) {
       return fail("extras.m4face.rig", "eyeball or iris radius out of range");
     }

@@ -263,6 +263,15 @@ TEST(FaceModelGlb, BadInputIsAnErrorNamingTheProblem) {
   EXPECT_NE(message({}).find("bad.glb"), std::string::npos);
 }
 
+// Found by fuzz_face_model: tinygltf asserts when asked for a member of a value that is no object.
+TEST(FaceModelGlb, AMaterialWithoutExtrasTakesItsBaseColour) {
+  const std::vector<std::uint8_t> bytes = glb_file();
+  ASSERT_FALSE(bytes.empty());
+  auto read = read_face_model_glb(with_json_edit(bytes, "\"extras\":{\"m4face\":{\"diffuse\"", "\"extrax\":{\"m4face\":{\"diffuse\""), "edited.glb");
+  ASSERT_TRUE(read) << read.error().describe();
+  EXPECT_EQ(read->meshes[0].material.specular, glm::vec3(0));
+}
+
 TEST(FaceModelGlb, CutOrFlippedFilesNeverCrash) {
   const std::vector<std::uint8_t> bytes = glb_file();
   ASSERT_FALSE(bytes.empty());
