@@ -9,7 +9,8 @@ set_target_properties(m4face_visual PROPERTIES EXPORT_NAME visual OUTPUT_NAME m4
 target_include_directories(m4face_visual PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/m4face>)
 target_include_directories(m4face_visual PRIVATE ${M4FACE_STB_INCLUDE_DIR} ${M4FACE_TINYGLTF_INCLUDE_DIR})
-target_link_libraries(m4face_visual PUBLIC m4face::bifs glm::glm PRIVATE nlohmann_json::nlohmann_json)
+# nlohmann-json is header only: kept out of the installed link interface.
+target_link_libraries(m4face_visual PUBLIC m4face::bifs glm::glm PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 m4face_warnings(m4face_visual)
 
 # The default face model: the generator builds it from the canonical face mesh in assets/ at build
@@ -17,6 +18,8 @@ m4face_warnings(m4face_visual)
 add_executable(m4face_face_model_generator assets/face_model_generator.cpp)
 target_include_directories(m4face_face_model_generator PRIVATE ${M4FACE_STB_INCLUDE_DIR})
 target_link_libraries(m4face_face_model_generator PRIVATE glm::glm nlohmann_json::nlohmann_json)
+# Optimised in every build type, so that it runs in a second.
+target_compile_options(m4face_face_model_generator PRIVATE -O2)
 m4face_warnings(m4face_face_model_generator)
 set(M4FACE_FACE_MODEL_GLB ${CMAKE_CURRENT_BINARY_DIR}/assets/default_face.glb)
 add_custom_command(

@@ -298,8 +298,6 @@ float neck_junction_height(float alpha) { return -7.3f + 3.8f * std::sin(alpha);
 
 struct Loft {
   std::vector<std::vector<std::uint32_t>> rings;  // rings[0] is the face oval
-  std::vector<float> alpha;                       // per path
-  std::uint32_t cap_centre = 0;
 };
 
 constexpr int kHeadRings = 34, kNeckRings = 10;
@@ -313,7 +311,6 @@ Loft loft_back_of_head(Mesh& skin, const std::vector<std::uint32_t>& oval, const
     const vec3 b = skin.positions[oval[i]];
     float alpha = std::atan2(b.y - face_middle_y, b.x);
     if (std::abs(b.x) < 1e-4f) alpha = b.y > face_middle_y ? kPi / 2 : -kPi / 2;
-    loft.alpha.push_back(alpha);
     const vec3 junction = neck_point(alpha, neck_junction_height(alpha), 1.0f);
     const vec3 d0 = glm::normalize(b - kHeadCentre), d1 = glm::normalize(junction - kHeadCentre);
     const float r0 = glm::length(b - kHeadCentre), r1 = glm::length(junction - kHeadCentre);
@@ -359,9 +356,9 @@ Loft loft_back_of_head(Mesh& skin, const std::vector<std::uint32_t>& oval, const
       skin.quad(a[j], a[i], b[i], b[j]);
     }
   }
-  loft.cap_centre = skin.add({0, kNeckBottom, kNeckCentreZ}, skin.texcoords[oval[0]]);
+  const std::uint32_t cap_centre = skin.add({0, kNeckBottom, kNeckCentreZ}, skin.texcoords[oval[0]]);
   const auto& last = loft.rings.back();
-  for (std::size_t i = 0; i < m; ++i) skin.triangle(last[(i + 1) % m], last[i], loft.cap_centre);
+  for (std::size_t i = 0; i < m; ++i) skin.triangle(last[(i + 1) % m], last[i], cap_centre);
   return loft;
 }
 
@@ -756,6 +753,17 @@ std::vector<std::uint8_t> paint_skin(const ObjFace& face) {
   for (auto& b : brows) b = rounded(b, 6);
   const vec2 cheeks[2] = {face.texcoords[50], face.texcoords[280]};
   const vec3 skin{0.86f, 0.66f, 0.55f}, lip{0.70f, 0.33f, 0.33f}, brow{0.23f, 0.15f, 0.1f}, lash{0.2f, 0.13f, 0.1f}, blush{0.85f, 0.5f, 0.45f};
+  // Only texels near an outline's bounding box can be changed by it.
+  std::map<const std::vector<vec2>*, std::pair<vec2, vec2>> boxes;
+  for (const auto* outline : {&lips, &brows[0], &brows[1], &lashes[0], &lashes[1]}) {
+    vec2 lo(1e9f), hi(-1e9f);
+    for (const vec2& q : *outline) lo = glm::min(lo, q), hi = glm::max(hi, q);
+    boxes[outline] = {lo - vec2(0.01f), hi + vec2(0.01f)};
+  }
+  const auto near = [&](vec2 p, const std::vector<vec2>& outline) {
+    const auto& [lo, hi] = boxes.at(&outline);
+    return p.x > lo.x && p.x < hi.x && p.y > lo.y && p.y < hi.y;
+  };
   std::vector<std::uint8_t> pixels(std::size_t(kTextureSize) * kTextureSize * 3);
   for (int row = 0; row < kTextureSize; ++row) {
     for (int col = 0; col < kTextureSize; ++col) {
@@ -765,9 +773,13 @@ std::vector<std::uint8_t> paint_skin(const ObjFace& face) {
         const float d = glm::length(p - cheek);
         c = glm::mix(c, blush, 0.35f * std::exp(-(d / 0.06f) * (d / 0.06f)));
       }
-      c = glm::mix(c, lip, 1 - smoothstep(-0.002f, 0.003f, polygon_distance(p, lips)));
-      for (const auto& b : brows) c = glm::mix(c, brow, 0.92f * (1 - smoothstep(-0.004f, 0.003f, polygon_distance(p, b))));
-      for (const auto& l : lashes) c = glm::mix(c, lash, 1 - smoothstep(0.002f, 0.005f, polyline_distance(p, l)));
+      if (near(p, lips)) c = glm::mix(c, lip, 1 - smoothstep(-0.002f, 0.003f, polygon_distance(p, lips)));
+      for (const auto& b : brows) {
+        if (near(p, b)) c = glm::mix(c, brow, 0.92f * (1 - smoothstep(-0.004f, 0.003f, polygon_distance(p, b))));
+      }
+      for (const auto& l : lashes) {
+        if (near(p, l)) c = glm::mix(c, lash, 1 - smoothstep(0.002f, 0.005f, polyline_distance(p, l)));
+      }
       const std::size_t at = (std::size_t(row) * kTextureSize + std::size_t(col)) * 3;
       for (int k = 0; k < 3; ++k) pixels[at + std::size_t(k)] = std::uint8_t(std::lround(std::clamp(c[k], 0.0f, 1.0f) * 255));
     }

@@ -314,6 +314,33 @@ bool decode_image(tinygltf::Image* image, const int, std::string* err, std::stri
   return true;
 }
 
+// tinygltf turns JSON into its values recursively, so a deeply nested document would exhaust the
+// stack: the JSON chunk (glTF 2.0 §4.4.3, the first chunk after the 12-byte header) is measured
+// first. Strings are skipped; whatever is malformed is left to tinygltf.
+std::size_t json_depth(std::span<const std::uint8_t> glb) {
+  if (glb.size() < 20) return 0;
+  const std::size_t length = std::size_t(glb[12]) | std::size_t(glb[13]) << 8 | std::size_t(glb[14]) << 16 | std::size_t(glb[15]) << 24;
+  const std::size_t end = std::min(glb.size(), 20 + length);
+  std::size_t depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t i = 20; i < end; ++i) {
+    const std::uint8_t c = glb[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+constexpr std::size_t kMaxJsonDepth = 64;
+
 }  // namespace
 
 std::string_view face_part_name(FacePart part) { return kPartNames[std::size_t(part)]; }
@@ -324,7 +351,9 @@ Result<FaceModel> read_face_model_glb(std::span<const std::uint8_t> bytes, std::
     error.file = std::string(name_for_errors);
     return error;
   };
-  if (bytes.size() < 20 || bytes.size() > 0xFFFFFFFFu) return failure(Errc::Truncated, "not a binary glTF file: too short or too long");
+  if (bytes.size() < 20) return failure(Errc::Truncated, "not a binary glTF file: too short");
+  if (bytes.size() > 0xFFFFFFFFu) return failure(Errc::LimitExceeded, "larger than a binary glTF file can be");
+  if (json_depth(bytes) > kMaxJsonDepth) return failure(Errc::LimitExceeded, fmt::format("JSON nested deeper than {} levels", kMaxJsonDepth));
   tinygltf::Model gltf;
   std::string err, warn;
   try {

@@ -263,6 +263,24 @@ TEST(FaceModelGlb, BadInputIsAnErrorNamingTheProblem) {
   EXPECT_NE(message({}).find("bad.glb"), std::string::npos);
 }
 
+TEST(FaceModelGlb, DeeplyNestedJsonIsRefusedBeforeParsing) {
+  std::string json(100000, '[');
+  json += std::string(100000, ']');
+  std::vector<std::uint8_t> glb;
+  const auto u32 = [&](std::uint32_t x) {
+    for (int k = 0; k < 4; ++k) glb.push_back(std::uint8_t(x >> (8 * k)));
+  };
+  u32(0x46546C67);
+  u32(2);
+  u32(std::uint32_t(20 + json.size()));
+  u32(std::uint32_t(json.size()));
+  u32(0x4E4F534A);
+  glb.insert(glb.end(), json.begin(), json.end());
+  auto read = read_face_model_glb(glb, "deep.glb");
+  ASSERT_FALSE(read);
+  EXPECT_EQ(read.error().code, systems::Errc::LimitExceeded);
+}
+
 // Found by fuzz_face_model: tinygltf asserts when asked for a member of a value that is no object.
 TEST(FaceModelGlb, AMaterialWithoutExtrasTakesItsBaseColour) {
   const std::vector<std::uint8_t> bytes = glb_file();
