@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "bifs/text/bt_parser.hpp"
+#include "visual/face/default_model.hpp"
 #include "visual/face/fap_node.hpp"
 
 namespace m4f::compositor {
@@ -171,6 +172,8 @@ sys::Result<void> Player::advance_to(double seconds) {
   }
   M4F_TRY(update_faces(seconds));
   engine_->tick(seconds);
+  // After the routes, which may set FAP fields too.
+  M4F_TRY(faces_.update(graph_));
   time_ = seconds;
   for (auto entry = inlines_.begin(); entry != inlines_.end();) {
     Nested& nested = *entry->second;
@@ -269,6 +272,7 @@ void Player::warn_once(const std::string& key, std::string message) {
 
 std::vector<std::string> Player::take_warnings() {
   std::vector<std::string> out = std::exchange(warnings_, {});
+  for (std::string& warning : faces_.take_warnings()) out.push_back(fmt::format("{}: {}", path_, warning));
   if (engine_)
     for (std::string& warning : engine_->take_warnings()) out.push_back(fmt::format("{}: {}", path_, warning));
   for (const sys::Warning& warning : context_.take_warnings()) out.push_back(fmt::format("{}: {}", path_, warning.describe()));

@@ -20,6 +20,7 @@
 #include "compositor/player/behaviors.hpp"
 #include "compositor/player/face_links.hpp"
 #include "compositor/player/fba_tracks.hpp"
+#include "compositor/player/scene_faces.hpp"
 #include "compositor/player/scene_streams.hpp"
 #include "systems/core/limits.hpp"
 #include "systems/core/parse_context.hpp"
@@ -151,6 +152,8 @@ class Player {
     std::uint64_t frame = 0;
   };
   std::vector<Written> written_;
+  // Every Face of the scene, animated from its FAP node into its renderedFace.
+  SceneFaces faces_{visual::face::default_face_model()};
   std::vector<std::string> warnings_;
   std::set<std::string> warned_;
 };

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "bifs/scene/scene_graph.hpp"
+#include "visual/face/default_model.hpp"
 #include "visual/face/face_animator.hpp"
 #include "visual/face/rendered_face.hpp"
 
