@@ -30,3 +30,6 @@ target_link_libraries(face_links_tests PRIVATE m4face::compositor)
 
 m4face_add_test(face_player_tests face_player_test.cpp)
 target_link_libraries(face_player_tests PRIVATE m4face::compositor m4face_sample_file)
+
+m4face_add_test(face_render_tests face_render_test.cpp)
+target_link_libraries(face_render_tests PRIVATE m4face::compositor)
