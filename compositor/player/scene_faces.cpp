@@ -57,9 +57,14 @@ systems::Result<void> SceneFaces::update(bifs::SceneGraph& graph) {
         }
       }
     }
-    // renderedFace is the animator's: a scene that writes it is overwritten on the next change.
+    // renderedFace is the animator's (face-nodes.md §2): what a scene puts there is replaced.
     const auto* shown = face->get_if<std::vector<bifs::NodePtr>>("renderedFace");
     const bool ours = shown != nullptr && shown->size() == 1 && shown->front() == animated.rendered->root();
+    if (!ours && shown != nullptr && !shown->empty() && !animated.warned_rendered) {
+      animated.warned_rendered = true;
+      warnings_.push_back(fmt::format("{}: renderedFace is the face animator's output; the scene's nodes there are replaced",
+                                      face_name(*face)));
+    }
     if (animated.drawn && ours && frame == animated.frame) continue;
     M4F_TRY(animated.rendered->write(graph, *face, animated.animator->animate(frame)));
     animated.frame = frame;

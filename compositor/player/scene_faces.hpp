@@ -35,6 +35,7 @@ class SceneFaces {
     visual::FapFrame frame;
     bool drawn = false;
     bool warned_fdp = false;
+    bool warned_rendered = false;
   };
 
   const visual::face::FaceModel* model_;

@@ -59,9 +59,11 @@ const std::array<FapValues, kVisemeSelectMax + 1>& visemes() {
 const std::array<FapValues, kExpressionSelectMax + 1>& expressions() {
   static const std::array<FapValues, kExpressionSelectMax + 1> table{
       make({}),
-      // joy: lip corners up and back, cheeks raised, lower lids pushed up, mouth a little open
-      make({{3, 200}, {4, -60}, {51, -60}, {5, -150}, {52, -150}, {6, 180}, {7, 180}, {53, 180}, {54, 180}, {12, 300},
-            {13, 300}, {59, 300}, {60, 300}, {41, 250}, {42, 250}, {21, 150}, {22, 150}, {19, 80}, {20, 80}}),
+      // joy: lip corners up and back, the upper lip lifted off the teeth, cheeks raised, lower
+      // lids pushed up into a squint, mouth a little open
+      make({{3, 200}, {4, -140}, {51, -120}, {8, -100}, {9, -100}, {5, -150}, {52, -150}, {6, 200}, {7, 200}, {53, 200},
+            {54, 200}, {12, 420}, {13, 420}, {59, 420}, {60, 420}, {41, 380}, {42, 380}, {39, 80}, {40, 80}, {21, 380},
+            {22, 380}, {19, 150}, {20, 150}}),
       // sadness: inner brows up, outer brows down, upper lids drooping, lip corners down, chin up
       make({{31, 250}, {32, 250}, {33, 60}, {34, 60}, {35, -120}, {36, -120}, {37, 80}, {38, 80}, {19, 300}, {20, 300},
             {12, -200}, {13, -200}, {59, -200}, {60, -200}, {5, 100}, {52, 100}, {18, 150}, {25, 6000}, {26, 6000},
@@ -69,14 +71,14 @@ const std::array<FapValues, kExpressionSelectMax + 1>& expressions() {
       // anger: brows down and drawn together, glaring lids, lips pressed, nostrils flared
       make({{31, -250}, {32, -250}, {33, -180}, {34, -180}, {35, -60}, {36, -60}, {37, 120}, {38, 120}, {19, -150},
             {20, -150}, {21, 200}, {22, 200}, {4, 100}, {51, 100}, {5, 120}, {52, 120}, {6, -60}, {7, -60}, {53, -60},
-            {54, -60}, {12, -60}, {13, -60}, {61, 80}, {62, 80}}),
+            {54, -60}, {12, -60}, {13, -60}, {61, 40}, {62, 40}}),
       // fear: brows raised and drawn together, eyes wide, mouth open with the lips stretched
       make({{31, 280}, {32, 280}, {33, 160}, {34, 160}, {35, 60}, {36, 60}, {37, 80}, {38, 80}, {19, -300},
             {20, -300}, {21, -100}, {22, -100}, {3, 300}, {6, 150}, {7, 150}, {53, 150}, {54, 150}, {12, -150},
             {13, -150}, {59, -150}, {60, -150}, {5, -100}, {52, -100}}),
       // disgust: upper lip raised, nose wrinkled, brows lowered, lower lids up, cheeks raised
-      make({{4, -250}, {8, -200}, {9, -200}, {51, -250}, {55, -200}, {56, -200}, {63, 200}, {61, 150}, {62, 150},
-            {31, -180}, {32, -180}, {33, -130}, {34, -130}, {37, 60}, {38, 60}, {19, 150}, {20, 150}, {21, 250},
+      make({{4, -300}, {8, -240}, {9, -240}, {51, -280}, {55, -220}, {56, -220}, {63, 120}, {61, 80}, {62, 80},
+            {31, -120}, {32, -120}, {33, -80}, {34, -80}, {37, 40}, {38, 40}, {19, 150}, {20, 150}, {21, 250},
             {22, 250}, {41, 250}, {42, 250}, {12, -80}, {13, -80}, {5, 100}, {52, 100}, {16, 100}, {18, 200}}),
       // surprise: brows high, eyes wide open, jaw dropped
       make({{31, 300}, {32, 300}, {33, 330}, {34, 330}, {35, 250}, {36, 250}, {19, -350}, {20, -350}, {21, -100},
