@@ -37,6 +37,8 @@ using systems::make_error;
 // glTF 2.0 §3.6.2 component types, §3.7.2 GLB chunk types.
 constexpr int kFloat = 5126;
 constexpr int kUnsignedInt = 5125;
+constexpr int kArrayBuffer = 34962;  // bufferView targets (§5.11.4): vertex attributes, indices
+constexpr int kElementArrayBuffer = 34963;
 constexpr std::uint32_t kGlbMagic = 0x46546C67;  // "glTF"
 constexpr std::uint32_t kJsonChunk = 0x4E4F534A;
 constexpr std::uint32_t kBinChunk = 0x004E4942;
@@ -54,7 +56,9 @@ struct FaceAnimationWriter::State {
   struct Mesh {
     ordered_json attributes;
     int indices = -1;
-    std::vector<ordered_json> targets;
+    // Each frame's POSITION and NORMAL target accessors, entered in the file only for a mesh
+    // that moved in some frame.
+    std::vector<std::pair<ordered_json, ordered_json>> targets;
     bool moved = false;
   };
   std::vector<Mesh> meshes;
@@ -76,20 +80,22 @@ struct FaceAnimationWriter::State {
     return make_error(Errc::Io, fmt::format("{}: {}: {}", file.string(), what, std::strerror(errno)));
   }
 
-  // Appends bytes to the binary chunk, 4-byte aligned, as one bufferView.
-  systems::Result<int> view(const void* bytes, std::size_t size) {
+  // Appends bytes to the binary chunk, 4-byte aligned, as one bufferView; `target` tells viewers
+  // the vertex and index data (0: none, as for animation and sparse data).
+  systems::Result<int> view(const void* bytes, std::size_t size, int target = 0) {
     static constexpr std::array<std::uint8_t, 3> kPad{};
     if (size > 0 && std::fwrite(bytes, 1, size, binary) != size) return io_error(temporary, "cannot write");
     const std::size_t padding = (4 - size % 4) % 4;
     if (padding > 0 && std::fwrite(kPad.data(), 1, padding, binary) != padding) return io_error(temporary, "cannot write");
     views.push_back({{"buffer", 0}, {"byteOffset", length}, {"byteLength", size}});
+    if (target != 0) views.back()["target"] = target;
     length += size + padding;
     return int(views.size() - 1);
   }
 
   template <class T>
-  systems::Result<int> view(const std::vector<T>& items) {
-    return view(items.data(), items.size() * sizeof(T));
+  systems::Result<int> view(const std::vector<T>& items, int target = 0) {
+    return view(items.data(), items.size() * sizeof(T), target);
   }
 
   int accessor(ordered_json description) {
@@ -128,27 +134,27 @@ systems::Result<std::unique_ptr<FaceAnimationWriter>> FaceAnimationWriter::creat
   for (const FaceMesh& mesh : model.meshes) {
     State::Mesh out;
     auto [low, high] = State::bounds(mesh.positions);
-    M4F_TRY_ASSIGN(int positions, state->view(mesh.positions));
+    M4F_TRY_ASSIGN(int positions, state->view(mesh.positions, kArrayBuffer));
     out.attributes["POSITION"] = state->accessor({{"bufferView", positions}, {"componentType", kFloat},
                                                   {"count", mesh.positions.size()}, {"type", "VEC3"},
                                                   {"min", low}, {"max", high}});
-    M4F_TRY_ASSIGN(int normals, state->view(mesh.normals));
+    M4F_TRY_ASSIGN(int normals, state->view(mesh.normals, kArrayBuffer));
     out.attributes["NORMAL"] = state->accessor({{"bufferView", normals}, {"componentType", kFloat},
                                                 {"count", mesh.normals.size()}, {"type", "VEC3"}});
     if (!mesh.texcoords.empty()) {
       // glTF puts (0, 0) at the image's top left (§3.7.2.1), VRML at its bottom left.
       std::vector<glm::vec2> flipped;
       for (const glm::vec2& t : mesh.texcoords) flipped.push_back({t.x, 1 - t.y});
-      M4F_TRY_ASSIGN(int texcoords, state->view(flipped));
+      M4F_TRY_ASSIGN(int texcoords, state->view(flipped, kArrayBuffer));
       out.attributes["TEXCOORD_0"] = state->accessor({{"bufferView", texcoords}, {"componentType", kFloat},
                                                       {"count", flipped.size()}, {"type", "VEC2"}});
     }
     if (!mesh.colors.empty()) {
-      M4F_TRY_ASSIGN(int colors, state->view(mesh.colors));
+      M4F_TRY_ASSIGN(int colors, state->view(mesh.colors, kArrayBuffer));
       out.attributes["COLOR_0"] = state->accessor({{"bufferView", colors}, {"componentType", kFloat},
                                                    {"count", mesh.colors.size()}, {"type", "VEC3"}});
     }
-    M4F_TRY_ASSIGN(int indices, state->view(mesh.triangles));
+    M4F_TRY_ASSIGN(int indices, state->view(mesh.triangles, kElementArrayBuffer));
     out.indices = state->accessor({{"bufferView", indices}, {"componentType", kUnsignedInt},
                                    {"count", mesh.triangles.size()}, {"type", "SCALAR"}});
     state->meshes.push_back(std::move(out));
@@ -201,9 +207,12 @@ systems::Result<void> FaceAnimationWriter::add(double time, const FapValues& val
     ordered_json position{{"componentType", kFloat}, {"count", neutral.positions.size()}, {"type", "VEC3"}};
     ordered_json normal = position;
     auto [low, high] = State::bounds(position_deltas);
-    for (int k = 0; k < 3; ++k) {
-      low[std::size_t(k)] = std::min(low[std::size_t(k)].get<float>(), 0.0f);
-      high[std::size_t(k)] = std::max(high[std::size_t(k)].get<float>(), 0.0f);
+    // The vertices left out of a sparse target are zeros, and count in its bounds (§5.1.7).
+    if (moved.size() < neutral.positions.size()) {
+      for (int k = 0; k < 3; ++k) {
+        low[std::size_t(k)] = std::min(low[std::size_t(k)].get<float>(), 0.0f);
+        high[std::size_t(k)] = std::max(high[std::size_t(k)].get<float>(), 0.0f);
+      }
     }
     position["min"] = low;
     position["max"] = high;
@@ -220,7 +229,7 @@ systems::Result<void> FaceAnimationWriter::add(double time, const FapValues& val
                           {"indices", {{"bufferView", indices}, {"componentType", kUnsignedInt}}},
                           {"values", {{"bufferView", normals}}}};
     }
-    s.meshes[m].targets.push_back({{"POSITION", s.accessor(std::move(position))}, {"NORMAL", s.accessor(std::move(normal))}});
+    s.meshes[m].targets.push_back({std::move(position), std::move(normal)});
   }
   return {};
 }
@@ -273,7 +282,11 @@ systems::Result<FaceExportSummary> FaceAnimationWriter::finish() {
     ordered_json primitive{{"attributes", s.meshes[m].attributes}, {"indices", s.meshes[m].indices}, {"material", m}};
     ordered_json described{{"name", mesh.name}};
     if (s.meshes[m].moved) {
-      primitive["targets"] = s.meshes[m].targets;
+      ordered_json targets = ordered_json::array();
+      for (auto& [position, normal] : s.meshes[m].targets) {
+        targets.push_back({{"POSITION", s.accessor(std::move(position))}, {"NORMAL", s.accessor(std::move(normal))}});
+      }
+      primitive["targets"] = std::move(targets);
       described["weights"] = std::vector<float>(frames, 0.0f);
     }
     described["primitives"] = ordered_json::array({primitive});
