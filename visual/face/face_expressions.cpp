@@ -40,8 +40,9 @@ const std::array<FapValues, kVisemeSelectMax + 1>& visemes() {
       make({{3, 240}, {44, 420}, {6, 40}, {7, 40}, {53, 40}, {54, 40}}),
       // RR: lips slightly rounded and forward
       make({{3, 200}, {16, 150}, {17, 150}, {6, -100}, {7, -100}, {53, -100}, {54, -100}, {44, 150}, {4, -60}, {5, -60}}),
-      // aa: jaw wide open
-      make({{3, 700}, {4, -80}, {51, -80}, {5, -100}, {52, -100}, {6, 50}, {7, 50}, {53, 50}, {54, 50}}),
+      // aa: jaw wide open, the upper lip lifted off the upper teeth
+      make({{3, 700}, {4, -200}, {51, -160}, {8, -120}, {9, -120}, {5, -100}, {52, -100}, {6, 50}, {7, 50}, {53, 50},
+            {54, 50}}),
       // E: jaw half open, lips spread
       make({{3, 380}, {6, 150}, {7, 150}, {53, 150}, {54, 150}, {4, -100}, {51, -100}, {12, 50}, {13, 50}}),
       // ih: jaw a little open, lips spread wide
