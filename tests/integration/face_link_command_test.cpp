@@ -1,7 +1,6 @@
 // `--link FACE=ES_ID` on m4face info, render and snapshot, and the binding `m4face info` reports
 // (text and --json), on files written by tests/support/face_movie.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -12,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/command_run.hpp"
 #include "tests/support/face_movie.hpp"
 
 namespace m4f::test {
@@ -19,11 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-
-struct CommandRun {
-  int status = -1;
-  std::string out, err;
-};
 
 class FaceLinkCommand : public ::testing::Test {
  protected:
@@ -46,22 +41,7 @@ class FaceLinkCommand : public ::testing::Test {
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   std::string movie() const { return path("two_faces.mp4"); }
 
-  CommandRun run(const std::string& arguments) const {
-    const std::string err = path("stderr.txt");
-    CommandRun result;
-    FILE* pipe = ::popen(fmt::format("{} {} 2>{}", M4FACE_BINARY, arguments, err).c_str(), "r");
-    if (pipe == nullptr) return result;
-    char buffer[4096];
-    std::size_t got = 0;
-    while ((got = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) result.out.append(buffer, got);
-    const int status = ::pclose(pipe);
-    result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    if (FILE* file = std::fopen(err.c_str(), "rb")) {
-      while ((got = std::fread(buffer, 1, sizeof buffer, file)) > 0) result.err.append(buffer, got);
-      std::fclose(file);
-    }
-    return result;
-  }
+  CommandRun run(const std::string& arguments) const { return run_command(M4FACE_BINARY, arguments, dir_ / "stderr.txt"); }
 
   fs::path dir_;
 };

@@ -4,7 +4,6 @@
 // and plots. With the corpus, every .fap file goes through the commands.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -14,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/command_run.hpp"
 #include "tests/support/corpus.hpp"
 #include "visual/fap/fap_file.hpp"
 
@@ -22,11 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-
-struct CommandRun {
-  int status = -1;
-  std::string out, err;
-};
 
 class FapCommand : public ::testing::Test {
  protected:
@@ -39,19 +34,7 @@ class FapCommand : public ::testing::Test {
 
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
-  CommandRun run(const std::string& arguments) const {
-    const std::string err = path("stderr.txt");
-    CommandRun result;
-    FILE* pipe = ::popen(fmt::format("{} {} 2>{}", M4FACE_BINARY, arguments, err).c_str(), "r");
-    if (pipe == nullptr) return result;
-    char buffer[4096];
-    std::size_t got = 0;
-    while ((got = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) result.out.append(buffer, got);
-    const int status = ::pclose(pipe);
-    result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.err = file_text(err);
-    return result;
-  }
+  CommandRun run(const std::string& arguments) const { return run_command(M4FACE_BINARY, arguments, dir_ / "stderr.txt"); }
 
   // A talking mouth: open_jaw, the two midlips and the lip corners (left equal to right).
   std::string write_talking(const std::string& name, int frames, int jaw_amplitude = 300) const {

@@ -10,17 +10,13 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/command_run.hpp"
 #include "tests/support/corpus.hpp"
 
 namespace m4f::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct CommandRun {
-  int status = -1;
-  std::string out, err;
-};
 
 class SceneTextCommand : public ::testing::Test {
  protected:
@@ -36,18 +32,7 @@ class SceneTextCommand : public ::testing::Test {
     return (dir_ / name).string();
   }
 
-  CommandRun run(const std::string& arguments) const {
-    const std::string err = (dir_ / "stderr.txt").string();
-    CommandRun result;
-    result.out = command_output(fmt::format("{} {} 2>{}; echo \"exit $?\"", M4FACE_BINARY, arguments, err));
-    const auto tail = result.out.rfind("exit ");
-    if (tail != std::string::npos) {
-      result.status = std::stoi(result.out.substr(tail + 5));
-      result.out.erase(tail);
-    }
-    result.err = file_text(err);
-    return result;
-  }
+  CommandRun run(const std::string& arguments) const { return run_command(M4FACE_BINARY, arguments, dir_ / "stderr.txt"); }
 
   fs::path dir_;
 };
