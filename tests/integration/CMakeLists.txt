@@ -35,3 +35,7 @@ target_link_libraries(face_link_command_tests PRIVATE nlohmann_json::nlohmann_js
 
 m4face_add_test(corpus_face_play_tests corpus_face_play_test.cpp)
 target_link_libraries(corpus_face_play_tests PRIVATE m4face::compositor)
+m4face_add_test(face_command_tests face_command_test.cpp)
+add_dependencies(face_command_tests m4face)
+target_compile_definitions(face_command_tests PRIVATE M4FACE_BINARY="$<TARGET_FILE:m4face>")
+target_link_libraries(face_command_tests PRIVATE m4face::compositor nlohmann_json::nlohmann_json)
