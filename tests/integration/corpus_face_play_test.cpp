@@ -13,6 +13,7 @@
 #include <map>
 #include <sstream>
 
+#include "tests/support/image_compare.hpp"
 #include "compositor/output/png_sink.hpp"
 #include "compositor/player/face_stage.hpp"
 #include "compositor/render/image_loader.hpp"
@@ -65,20 +66,6 @@ std::string golden_file_name(const GoldenFrame& golden) {
   std::string name = fs::path(golden.file).replace_extension().string();
   std::replace(name.begin(), name.end(), '/', '_');
   return name + "@" + std::to_string(golden.frame) + ".png";
-}
-
-// PSNR over the RGB channels, in dB (infinity when equal).
-double psnr(std::span<const std::uint8_t> a, std::span<const std::uint8_t> b) {
-  double squared = 0;
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (i % 4 == 3) continue;
-    const double d = double(a[i]) - double(b[i]);
-    squared += d * d;
-    ++count;
-  }
-  if (squared == 0) return INFINITY;
-  return 10 * std::log10(255.0 * 255.0 / (squared / double(count)));
 }
 
 // The share of pixels unlike the top-left one (the stage's plain background).
@@ -204,7 +191,7 @@ TEST(CorpusFacePlay, GoldenFrames) {
       ASSERT_TRUE(expected) << expected.error().describe();
       ASSERT_EQ(expected->width, image->width);
       ASSERT_EQ(expected->height, image->height);
-      const double measured = psnr(image->rgba, expected->pixels);
+      const double measured = test::rgb_psnr(image->rgba, expected->pixels);
       std::printf("%-24s %8.2f dB\n", golden_file_name(golden).c_str(), measured);
       if (measured < golden.min_psnr_db) {
         fs::create_directories(actual_dir);

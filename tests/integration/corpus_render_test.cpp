@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "tests/support/image_compare.hpp"
 #include "compositor/output/png_sink.hpp"
 #include "compositor/player/frame_renderer.hpp"
 #include "tests/support/corpus.hpp"
@@ -55,20 +56,6 @@ std::string golden_file_name(const GoldenScene& scene) {
   return name + "@" + std::to_string(int(std::lround(scene.time * 1000))) + "ms.png";
 }
 
-// PSNR over the RGB channels, in dB (infinity when equal).
-double psnr(std::span<const std::uint8_t> a, std::span<const std::uint8_t> b) {
-  double squared = 0;
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (i % 4 == 3) continue;
-    const double d = double(a[i]) - double(b[i]);
-    squared += d * d;
-    ++count;
-  }
-  if (squared == 0) return INFINITY;
-  return 10 * std::log10(255.0 * 255.0 / (squared / double(count)));
-}
-
 std::vector<std::uint8_t> read_file(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -97,7 +84,7 @@ TEST(CorpusRender, GoldenImages) {
     ASSERT_TRUE(expected) << expected.error().describe();
     ASSERT_EQ(expected->width, frame->width);
     ASSERT_EQ(expected->height, frame->height);
-    const double measured = psnr(frame->rgba, expected->pixels);
+    const double measured = test::rgb_psnr(frame->rgba, expected->pixels);
     std::printf("%-60s %8.2f dB\n", golden_file_name(scene).c_str(), measured);
     if (measured < scene.min_psnr_db) {
       fs::create_directories(actual_dir);

@@ -4,7 +4,6 @@
 // binary (§4.4), and clean failures on a missing input or an unwritable output.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdint>
@@ -18,6 +17,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/command_run.hpp"
 #include "compositor/render/image_loader.hpp"
 #include "tests/support/corpus.hpp"
 
@@ -28,11 +28,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 constexpr int kRampFrames = 5;
-
-struct CommandRun {
-  int status = -1;
-  std::string out, err;
-};
 
 std::vector<std::uint8_t> file_bytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -68,19 +63,7 @@ class FaceCommand : public ::testing::Test {
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   std::string ramp() const { return path("jaw_ramp.fap"); }
 
-  CommandRun run(const std::string& arguments) const {
-    const std::string err = path("stderr.txt");
-    CommandRun result;
-    FILE* pipe = ::popen(fmt::format("{} {} 2>{}", M4FACE_BINARY, arguments, err).c_str(), "r");
-    if (pipe == nullptr) return result;
-    char buffer[4096];
-    std::size_t got = 0;
-    while ((got = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) result.out.append(buffer, got);
-    const int status = ::pclose(pipe);
-    result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.err = file_text(err);
-    return result;
-  }
+  CommandRun run(const std::string& arguments) const { return run_command(M4FACE_BINARY, arguments, dir_ / "stderr.txt"); }
 
   fs::path dir_;
 };
