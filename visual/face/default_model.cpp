@@ -243,7 +243,7 @@ class Reader {
 
   Result<glm::vec3> vec3(const tinygltf::Value& value, const std::string& context) const {
     if (!value.IsArray() || value.ArrayLen() != 3) return fail(context, "not three numbers");
-    glm::vec3 out;
+    glm::vec3 out(0.0f);  // initialised: GCC -O3 cannot see that every element is assigned
     for (int k = 0; k < 3; ++k) {
       M4F_TRY_ASSIGN(out[k], number(element(value, std::size_t(k)), context));
     }
