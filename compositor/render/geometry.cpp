@@ -406,8 +406,20 @@ Result<void> emit_polygons(PolygonSet& set, Context& context) {
     }
   }
 
+  // When every attribute of a corner follows its position (per-vertex through coordIndex, the
+  // usual case), distinct corners are distinct positions: a table replaces the hash map, and
+  // the vertices come out in the same order.
+  const bool keyed_by_position = std::all_of(set.corners.begin(), set.corners.end(), [&](const Corner& corner) {
+    const auto follows = [&](bool present, std::int32_t index) {
+      return present ? index == std::int32_t(corner.position) : index == -1;
+    };
+    return (!set.lit || (set.given_normals && corner.normal == std::int32_t(corner.position))) &&
+           follows(set.has_colors, corner.color) && follows(set.has_texcoords, corner.texcoord);
+  });
+  constexpr std::uint32_t kNoVertex = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> vertex_of_position(keyed_by_position ? set.positions.size() : 0, kNoVertex);
   std::unordered_map<VertexKey, std::uint32_t, VertexKeyHash> vertices;
-  vertices.reserve(set.corners.size());
+  if (!keyed_by_position) vertices.reserve(set.corners.size());
   std::vector<std::uint32_t> face_vertices, triangles;
   std::vector<glm::dvec3> polygon;
   std::uint64_t ear_budget = context.options().max_work;
@@ -418,10 +430,21 @@ Result<void> emit_polygons(PolygonSet& set, Context& context) {
     face_vertices.clear();
     for (std::size_t c = begin; c < end; ++c) {
       const Corner& corner = set.corners[c];
-      VertexKey key{corner.position, {0, 0, 0}, corner.color, corner.texcoord};
-      if (set.lit)
-        for (int axis = 0; axis < 3; ++axis) key.normal[axis] = float_bits(corner_normals[c][axis]);
-      const auto [slot, inserted] = vertices.try_emplace(key, std::uint32_t(mesh.positions.size()));
+      std::uint32_t vertex;
+      bool inserted;
+      if (keyed_by_position) {
+        std::uint32_t& slot = vertex_of_position[corner.position];
+        inserted = slot == kNoVertex;
+        if (inserted) slot = std::uint32_t(mesh.positions.size());
+        vertex = slot;
+      } else {
+        VertexKey key{corner.position, {0, 0, 0}, corner.color, corner.texcoord};
+        if (set.lit)
+          for (int axis = 0; axis < 3; ++axis) key.normal[axis] = float_bits(corner_normals[c][axis]);
+        const auto [slot, added] = vertices.try_emplace(key, std::uint32_t(mesh.positions.size()));
+        inserted = added;
+        vertex = slot->second;
+      }
       if (inserted) {
         M4F_TRY(context.check_vertices(mesh.positions.size() + 1, "the faces"));
         mesh.positions.push_back(set.positions[corner.position]);
@@ -429,7 +452,7 @@ Result<void> emit_polygons(PolygonSet& set, Context& context) {
         if (set.has_colors) mesh.colors.push_back(set.colors[std::size_t(corner.color)]);
         if (set.has_texcoords) mesh.texcoords.push_back(set.texcoords[std::size_t(corner.texcoord)]);
       }
-      face_vertices.push_back(slot->second);
+      face_vertices.push_back(vertex);
     }
     triangles.clear();
     const std::size_t size = end - begin;

@@ -1,11 +1,12 @@
 // The face's cost per frame: FAP frame → deformed mesh (the interpretation alone, and with the
-// animator's completion and high-level FAPs), the deformed mesh into renderedFace, and the whole
-// `face play` path drawn offscreen at 640x480.
+// animator's completion and high-level FAPs), the deformed mesh into renderedFace, renderedFace's
+// IndexedFaceSets tessellated, and the whole `face play` path drawn offscreen.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
 #include "compositor/player/face_stage.hpp"
+#include "compositor/render/geometry.hpp"
 #include "visual/face/default_model.hpp"
 #include "visual/face/face_animator.hpp"
 #include "visual/face/rendered_face.hpp"
@@ -86,6 +87,37 @@ void BM_WriteRenderedFace(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_WriteRenderedFace)->Unit(benchmark::kMillisecond);
+
+// What the renderer does with each IndexedFaceSet of renderedFace when its points change.
+void BM_TessellateRenderedFace(benchmark::State& state) {
+  const auto& model = visual::face::default_face_model();
+  auto animator = visual::face::FaceAnimator::create(model);
+  bifs::SceneGraph graph;
+  auto rendered = visual::face::RenderedFace::create(graph, model);
+  auto face = graph.create_node("Face");
+  if (!animator || !rendered || !face || !rendered->write(graph, **face, animator->animate(animator->resolve(talking_frame(3))))) {
+    state.SkipWithError("cannot set up the face");
+    return;
+  }
+  std::vector<bifs::NodePtr> geometries;
+  for (const bifs::NodePtr& shape : *rendered->root()->get_if<std::vector<bifs::NodePtr>>("children"))
+    geometries.push_back(*shape->get_if<bifs::NodePtr>("geometry"));
+  std::size_t triangles = 0;
+  for (auto _ : state) {
+    triangles = 0;
+    for (const bifs::NodePtr& geometry : geometries) {
+      auto built = compositor::build_geometry(*geometry);
+      if (!built) {
+        state.SkipWithError(built.error().describe().c_str());
+        return;
+      }
+      triangles += built->mesh.indices.size() / 3;
+    }
+  }
+  state.counters["triangles"] = double(triangles);
+  state.counters["frames/s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TessellateRenderedFace)->Unit(benchmark::kMillisecond);
 
 void BM_FacePlayFrame(benchmark::State& state) {
   auto stage = compositor::FaceStage::create(visual::face::default_face_model(),
