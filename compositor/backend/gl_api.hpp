@@ -49,6 +49,7 @@ namespace m4f::compositor {
   X(PFNGLGENBUFFERSPROC, GenBuffers, glGenBuffers)                            \
   X(PFNGLBINDBUFFERPROC, BindBuffer, glBindBuffer)                            \
   X(PFNGLBUFFERDATAPROC, BufferData, glBufferData)                            \
+  X(PFNGLBUFFERSUBDATAPROC, BufferSubData, glBufferSubData)                   \
   X(PFNGLDELETEBUFFERSPROC, DeleteBuffers, glDeleteBuffers)                   \
   X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer, glVertexAttribPointer) \
   X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray, glEnableVertexAttribArray) \

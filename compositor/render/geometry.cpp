@@ -137,6 +137,9 @@ glm::dvec3 normalized_or(const glm::dvec3& v, const glm::dvec3& fallback) {
   return length > 0.0 && std::isfinite(length) ? v / length : fallback;
 }
 
+// A Normal vector as a corner's normal: unit length, +z when it has none.
+glm::vec3 given_normal(const bifs::Vec3f& n) { return glm::vec3(normalized_or(glm::dvec3(to_vec3(n)), glm::dvec3(0, 0, 1))); }
+
 void compute_bounds(Mesh& mesh) {
   bool any = false;
   for (const glm::vec3& p : mesh.positions) {
@@ -222,6 +225,19 @@ glm::dvec3 newell_normal(const std::vector<glm::dvec3>& points) {
     normal.z += (a.x - b.x) * (a.y + b.y);
   }
   return normal;
+}
+
+// What becomes of a face, from its points alone (emit_polygons).
+enum class FaceState : std::uint8_t { Drawn, TooFewCorners, NotFinite, TooLarge, NoArea };
+
+// `normal` is the face's Newell normal when it is drawn.
+FaceState classify_face(const std::vector<glm::dvec3>& points, bool all_finite, glm::dvec3& normal) {
+  if (points.size() < 3) return FaceState::TooFewCorners;
+  if (!all_finite) return FaceState::NotFinite;
+  normal = newell_normal(points);
+  if (!finite(normal)) return FaceState::TooLarge;
+  if (normal == glm::dvec3(0.0)) return FaceState::NoArea;
+  return FaceState::Drawn;
 }
 
 // Projects `points` on the plane of `normal` so that they wind counter-clockwise around it.
@@ -349,9 +365,17 @@ void smooth_normals(const PolygonSet& set, const std::vector<glm::dvec3>& face_n
   if (flattened) context.warn("creaseAngle smoothing stopped at its work limit; the remaining corners are flat");
 }
 
+// What emit_polygons found, for VertexRefresh: each face's state and, when vertices were found by
+// position, the point of each vertex.
+struct EmitTrace {
+  std::vector<std::uint8_t> face_states;
+  bool keyed_by_position = false;
+  std::vector<std::uint32_t> point_of_vertex;
+};
+
 // Turns a PolygonSet into triangles: winding (ccw), normals, triangulation, one vertex per
 // distinct (position, normal, color, texcoord) corner, and for 2-D sets the face outlines.
-Result<void> emit_polygons(PolygonSet& set, Context& context) {
+Result<void> emit_polygons(PolygonSet& set, Context& context, EmitTrace* trace = nullptr) {
   Mesh& mesh = context.mesh();
   const std::size_t face_count = set.face_count();
   std::vector<glm::dvec3> face_normals(face_count, glm::dvec3(0.0));
@@ -359,10 +383,6 @@ Result<void> emit_polygons(PolygonSet& set, Context& context) {
   std::vector<glm::dvec3> points;
   for (std::size_t f = 0; f < face_count; ++f) {
     const std::size_t begin = set.face_begin(f), end = set.face_ends[f];
-    if (end - begin < 3) {
-      context.warn("face " + std::to_string(set.face_labels[f]) + " has fewer than 3 vertices; skipped");
-      continue;
-    }
     points.clear();
     bool all_finite = true;
     for (std::size_t c = begin; c < end; ++c) {
@@ -370,11 +390,17 @@ Result<void> emit_polygons(PolygonSet& set, Context& context) {
       all_finite = all_finite && finite(p);
       points.emplace_back(p);
     }
-    if (!all_finite) {
-      context.warn("face " + std::to_string(set.face_labels[f]) + " has a coordinate that is not a finite number; skipped");
-      continue;
+    glm::dvec3 normal(0.0);
+    const FaceState state = classify_face(points, all_finite, normal);
+    if (trace != nullptr) trace->face_states.push_back(std::uint8_t(state));
+    const auto label = [&] { return "face " + std::to_string(set.face_labels[f]); };
+    switch (state) {
+      case FaceState::TooFewCorners: context.warn(label() + " has fewer than 3 vertices; skipped"); continue;
+      case FaceState::NotFinite: context.warn(label() + " has a coordinate that is not a finite number; skipped"); continue;
+      case FaceState::TooLarge: context.warn(label() + " is too large to orient; skipped"); continue;
+      case FaceState::NoArea: continue;  // nothing to draw
+      case FaceState::Drawn: break;
     }
-    glm::dvec3 normal = newell_normal(points);
     if (!set.ccw) {
       std::reverse(set.corners.begin() + std::ptrdiff_t(begin), set.corners.begin() + std::ptrdiff_t(end));
       normal = -normal;
@@ -383,11 +409,6 @@ Result<void> emit_polygons(PolygonSet& set, Context& context) {
       std::reverse(set.corners.begin() + std::ptrdiff_t(begin), set.corners.begin() + std::ptrdiff_t(end));
       normal = -normal;
     }
-    if (!finite(normal)) {
-      context.warn("face " + std::to_string(set.face_labels[f]) + " is too large to orient; skipped");
-      continue;
-    }
-    if (normal == glm::dvec3(0.0)) continue;  // no area: nothing to draw
     face_normals[f] = normal;
     usable[f] = true;
   }
@@ -420,6 +441,7 @@ Result<void> emit_polygons(PolygonSet& set, Context& context) {
   std::vector<std::uint32_t> vertex_of_position(keyed_by_position ? set.positions.size() : 0, kNoVertex);
   std::unordered_map<VertexKey, std::uint32_t, VertexKeyHash> vertices;
   if (!keyed_by_position) vertices.reserve(set.corners.size());
+  if (trace != nullptr) trace->keyed_by_position = keyed_by_position;
   std::vector<std::uint32_t> face_vertices, triangles;
   std::vector<glm::dvec3> polygon;
   std::uint64_t ear_budget = context.options().max_work;
@@ -435,7 +457,10 @@ Result<void> emit_polygons(PolygonSet& set, Context& context) {
       if (keyed_by_position) {
         std::uint32_t& slot = vertex_of_position[corner.position];
         inserted = slot == kNoVertex;
-        if (inserted) slot = std::uint32_t(mesh.positions.size());
+        if (inserted) {
+          slot = std::uint32_t(mesh.positions.size());
+          if (trace != nullptr) trace->point_of_vertex.push_back(corner.position);
+        }
         vertex = slot;
       } else {
         VertexKey key{corner.position, {0, 0, 0}, corner.color, corner.texcoord};
@@ -544,10 +569,11 @@ Result<void> read_indexed_faces(PolygonSet& set, const std::vector<std::int32_t>
 
 // VRML97 §6.23 default texture mapping: S along the bounding box's largest dimension, T along the
 // next (ties in X, Y, Z order), both scaled by the largest size.
-std::vector<glm::vec2> default_texcoords_3d(const std::vector<glm::vec3>& positions, const std::vector<Corner>& corners) {
+// `corner_points`: the position of each corner of the faces read.
+std::vector<glm::vec2> default_texcoords_3d(const std::vector<glm::vec3>& positions, const std::vector<std::uint32_t>& corner_points) {
   glm::vec3 low(std::numeric_limits<float>::max()), high(std::numeric_limits<float>::lowest());
-  for (const Corner& corner : corners) {
-    const glm::vec3& p = positions[corner.position];
+  for (const std::uint32_t point : corner_points) {
+    const glm::vec3& p = positions[point];
     if (!finite(p)) continue;
     low = glm::min(low, p);
     high = glm::max(high, p);
@@ -558,9 +584,9 @@ std::vector<glm::vec2> default_texcoords_3d(const std::vector<glm::vec3>& positi
   const int s_axis = order[0], t_axis = order[1];
   const float scale = size[s_axis] > 0.0f && std::isfinite(size[s_axis]) ? 1.0f / size[s_axis] : 0.0f;
   std::vector<glm::vec2> texcoords(positions.size(), glm::vec2(0.0f));
-  for (const Corner& corner : corners) {
-    const glm::vec3& p = positions[corner.position];
-    texcoords[corner.position] = {(p[s_axis] - low[s_axis]) * scale, (p[t_axis] - low[t_axis]) * scale};
+  for (const std::uint32_t point : corner_points) {
+    const glm::vec3& p = positions[point];
+    texcoords[point] = {(p[s_axis] - low[s_axis]) * scale, (p[t_axis] - low[t_axis]) * scale};
   }
   return texcoords;
 }
@@ -594,8 +620,7 @@ Result<void> build_indexed_face_set(const Node& node, bool two_d, Context& conte
   const Node* normal_node = two_d ? nullptr : child(node, "normal", result);
   const Node* texcoord_node = child(node, "texCoord", result);
   set.colors = colors_of(color_node);
-  for (const bifs::Vec3f& n : list<bifs::Vec3f>(normal_node, "vector"))
-    set.normals.push_back(glm::vec3(normalized_or(glm::dvec3(to_vec3(n)), glm::dvec3(0, 0, 1))));
+  for (const bifs::Vec3f& n : list<bifs::Vec3f>(normal_node, "vector")) set.normals.push_back(given_normal(n));
   for (const bifs::Vec2f& t : list<bifs::Vec2f>(texcoord_node, "point")) set.texcoords.emplace_back(t.x, t.y);
   if (texcoord_node != nullptr && set.texcoords.empty()) context.warn("its TextureCoordinate is empty; the default mapping is used");
 
@@ -617,12 +642,32 @@ Result<void> build_indexed_face_set(const Node& node, bool two_d, Context& conte
   set.crease_angle = value_or(node, "creaseAngle", 0.0f);
   if (!std::isfinite(set.crease_angle)) set.crease_angle = 0.0f;
   set.has_texcoords = true;
-  if (set.texcoords.empty()) {
-    set.texcoords = two_d ? bbox_texcoords_2d(set.positions) : default_texcoords_3d(set.positions, set.corners);
+  std::vector<std::uint32_t> corner_points(set.corners.size());
+  for (std::size_t c = 0; c < set.corners.size(); ++c) corner_points[c] = set.corners[c].position;
+  const bool default_texcoords = set.texcoords.empty();
+  if (default_texcoords) {
+    set.texcoords = two_d ? bbox_texcoords_2d(set.positions) : default_texcoords_3d(set.positions, corner_points);
     for (Corner& corner : set.corners) corner.texcoord = std::int32_t(corner.position);
   }
   context.mesh().solid = two_d ? false : value_or(node, "solid", true);
-  return emit_polygons(set, context);
+  bool triangles_only = true;
+  for (std::size_t f = 0; f < set.face_count(); ++f) triangles_only = triangles_only && set.face_ends[f] - set.face_begin(f) <= 3;
+  const bool may_refresh = !two_d && set.given_normals && (set.convex || triangles_only);
+  EmitTrace trace;
+  M4F_TRY(emit_polygons(set, context, may_refresh ? &trace : nullptr));
+  if (may_refresh && trace.keyed_by_position) {
+    VertexRefresh& refresh = result.refresh.emplace();
+    refresh.coord = coord;
+    refresh.normal = normal_node;
+    refresh.point_count = set.positions.size();
+    refresh.normal_count = set.normals.size();
+    refresh.point_of_vertex = std::move(trace.point_of_vertex);
+    refresh.corner_points = std::move(corner_points);
+    refresh.face_ends = std::move(set.face_ends);
+    refresh.face_states = std::move(trace.face_states);
+    refresh.default_texcoords = default_texcoords;
+  }
+  return {};
 }
 
 // --- Lines and points -----------------------------------------------------------------------
@@ -1451,6 +1496,37 @@ systems::Result<GeometryResult> build_geometry(const bifs::Node& node, const Geo
   compute_bounds(result.mesh);
   context.finish();
   return result;
+}
+
+bool refresh_vertices(GeometryResult& result) {
+  if (!result.refresh) return false;
+  const VertexRefresh& refresh = *result.refresh;
+  const std::vector<glm::vec3> positions = coordinates_3d(refresh.coord);
+  const auto& vectors = list<bifs::Vec3f>(refresh.normal, "vector");
+  if (positions.size() != refresh.point_count || vectors.size() != refresh.normal_count) return false;
+  std::vector<glm::dvec3> points;
+  for (std::size_t f = 0, begin = 0; f < refresh.face_ends.size(); begin = refresh.face_ends[f++]) {
+    points.clear();
+    bool all_finite = true;
+    for (std::size_t c = begin; c < refresh.face_ends[f]; ++c) {
+      const glm::vec3& p = positions[refresh.corner_points[c]];
+      all_finite = all_finite && finite(p);
+      points.emplace_back(p);
+    }
+    glm::dvec3 normal(0.0);
+    if (std::uint8_t(classify_face(points, all_finite, normal)) != refresh.face_states[f]) return false;
+  }
+  Mesh& mesh = result.mesh;
+  std::vector<glm::vec2> texcoords;
+  if (refresh.default_texcoords) texcoords = default_texcoords_3d(positions, refresh.corner_points);
+  for (std::size_t v = 0; v < refresh.point_of_vertex.size(); ++v) {
+    const std::uint32_t point = refresh.point_of_vertex[v];
+    mesh.positions[v] = positions[point];
+    mesh.normals[v] = given_normal(vectors[point]);
+    if (refresh.default_texcoords) mesh.texcoords[v] = texcoords[point];
+  }
+  compute_bounds(mesh);
+  return true;
 }
 
 }  // namespace m4f::compositor

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,22 @@ struct GeometryOptions {
   std::uint64_t max_work = 1u << 26;
 };
 
+// How a built IndexedFaceSet follows new values of its Coordinate and Normal without being
+// tessellated again: each vertex copies one point and the normal of the same index, and its faces
+// need no ear clipping. What else could change with the points is kept to be checked: each face's
+// fate (drawn, or skipped as degenerate) and, with the default texture mapping, the corners that
+// span it.
+struct VertexRefresh {
+  const bifs::Node* coord = nullptr;
+  const bifs::Node* normal = nullptr;
+  std::size_t point_count = 0, normal_count = 0;
+  std::vector<std::uint32_t> point_of_vertex;
+  std::vector<std::uint32_t> corner_points;  // every face read from coordIndex, one after another
+  std::vector<std::uint32_t> face_ends;      // face f's corners end at face_ends[f]
+  std::vector<std::uint8_t> face_states;     // what the build found for each face
+  bool default_texcoords = false;
+};
+
 struct GeometryResult {
   Mesh mesh;
   // The nodes the mesh was built from (the geometry node, its Coordinate, Normal, Color,
@@ -33,6 +50,9 @@ struct GeometryResult {
   // What was skipped and why (an index out of range, a degenerate face…), one line each, each
   // starting with the node type; past 64 lines, one last line counts the rest.
   std::vector<std::string> warnings;
+  // Set for an IndexedFaceSet (not a PROTO instance) whose given per-vertex normals and
+  // convex or triangular faces allow refresh_vertices.
+  std::optional<VertexRefresh> refresh;
 };
 
 // Whether build_geometry knows this node type; a PROTO instance is the first node of its body
@@ -43,5 +63,12 @@ bool is_tessellated_geometry(const bifs::Node& node);
 // options.max_vertices. Bad indices never fail the node: the faces or lines they touch are
 // skipped and named in `warnings`.
 systems::Result<GeometryResult> build_geometry(const bifs::Node& node, const GeometryOptions& options = {});
+
+// Rewrites result.mesh's positions, normals, default texture coordinates and bounds from the
+// current values of result.refresh's Coordinate and Normal, as build_geometry would make them
+// after a change to those two nodes alone. False (and the mesh untouched) when it cannot be the
+// same mesh: no refresh, other counts, or a face drawn before is now skipped or the reverse; the
+// node is then built again.
+bool refresh_vertices(GeometryResult& result);
 
 }  // namespace m4f::compositor

@@ -16,6 +16,12 @@ void upload_attribute(const GlApi& gl, GLuint buffer, GLuint location, const std
   gl.EnableVertexAttribArray(location);
 }
 
+template <class T>
+void replace_attribute(const GlApi& gl, GLuint buffer, const std::vector<T>& values) {
+  gl.BindBuffer(GL_ARRAY_BUFFER, buffer);
+  gl.BufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(values.size() * sizeof(T)), values.data());
+}
+
 GLenum gl_primitive(Primitive primitive) {
   switch (primitive) {
     case Primitive::Lines: return GL_LINES;
@@ -32,6 +38,7 @@ GpuMesh::GpuMesh(const GlApi& gl, const Mesh& mesh) : gl_(gl), primitive_(mesh.p
   gl_.GenBuffers(5, buffers_);
   gl_.BindVertexArray(vertex_array_);
   upload_attribute(gl_, buffers_[0], kPosition, mesh.positions, 3);
+  vertex_count_ = GLsizei(mesh.positions.size());
   has_normals_ = !mesh.normals.empty();
   has_colors_ = !mesh.colors.empty();
   has_texcoords_ = !mesh.texcoords.empty();
@@ -70,6 +77,18 @@ GpuMesh::~GpuMesh() {
     gl_.DeleteBuffers(1, &outline_buffer_);
     gl_.DeleteVertexArrays(1, &outline_array_);
   }
+}
+
+bool GpuMesh::update_vertices(const Mesh& mesh) {
+  if (GLsizei(mesh.positions.size()) != vertex_count_ || mesh.normals.empty() == has_normals_ ||
+      mesh.colors.empty() == has_colors_ || mesh.texcoords.empty() == has_texcoords_)
+    return false;
+  replace_attribute(gl_, buffers_[0], mesh.positions);
+  if (has_normals_) replace_attribute(gl_, buffers_[1], mesh.normals);
+  if (has_colors_) replace_attribute(gl_, buffers_[2], mesh.colors);
+  if (has_texcoords_) replace_attribute(gl_, buffers_[3], mesh.texcoords);
+  gl_.BindBuffer(GL_ARRAY_BUFFER, 0);
+  return true;
 }
 
 void GpuMesh::draw() const {

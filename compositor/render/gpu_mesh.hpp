@@ -17,6 +17,10 @@ class GpuMesh {
   GpuMesh(const GpuMesh&) = delete;
   GpuMesh& operator=(const GpuMesh&) = delete;
 
+  // Rewrites the vertex attributes in place from `mesh`, whose indices are those of the mesh
+  // this was made from; false (nothing written) when its vertex count or attributes differ.
+  bool update_vertices(const Mesh& mesh);
+
   // Draws the mesh's primitives, or its outline (2-D shapes: line pairs), with the current program.
   void draw() const;
   void draw_outline() const;
@@ -34,6 +38,7 @@ class GpuMesh {
   GLuint buffers_[5] = {};  // positions, normals, colors, texcoords, indices (+ outline below)
   GLuint outline_buffer_ = 0;
   GLuint outline_array_ = 0;
+  GLsizei vertex_count_ = 0;
   GLsizei index_count_ = 0;
   GLsizei outline_count_ = 0;
   Primitive primitive_ = Primitive::Triangles;

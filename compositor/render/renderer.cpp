@@ -338,6 +338,14 @@ struct CacheEntry {
   std::uint64_t last_frame = 0;
 };
 
+// A mesh once changed is likely animated: its build is kept, so that a change to its Coordinate
+// or Normal alone rewrites its vertices (refresh_vertices) instead of tessellating it again.
+struct MeshEntry : CacheEntry<GpuMesh> {
+  std::unique_ptr<GeometryResult> kept;
+  bool stale = false;        // a source changed since the last frame
+  bool refreshable = false;  // … and every changed source is what `kept` refreshes from
+};
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -351,7 +359,7 @@ struct Renderer::Impl {
   RenderStats stats;
   std::uint64_t frame = 0;
 
-  std::unordered_map<const Node*, CacheEntry<GpuMesh>> meshes;
+  std::unordered_map<const Node*, MeshEntry> meshes;
   std::unordered_map<const Node*, CacheEntry<GpuTexture>> textures;
   std::unique_ptr<GpuMesh> unit_square;  // Background2D images and Bitmaps
   // Nodes changed since the last frame, filled by the graph observers.
@@ -409,8 +417,28 @@ struct Renderer::Impl {
     }
   }
 
-  template <class Object>
-  void drop_unused(std::unordered_map<const Node*, CacheEntry<Object>>& cache) {
+  // Meshes are kept when a source changed, to be refreshed or rebuilt if they are drawn.
+  void mark_changed_meshes() {
+    for (auto it = meshes.begin(); it != meshes.end();) {
+      MeshEntry& entry = it->second;
+      if (entry.node.expired()) {
+        it = meshes.erase(it);
+        continue;
+      }
+      const VertexRefresh* refresh = entry.kept && entry.kept->refresh ? &*entry.kept->refresh : nullptr;
+      bool follows = refresh != nullptr;
+      for (const Node* source : entry.sources) {
+        if (!changed->contains(source)) continue;
+        entry.stale = true;
+        follows = follows && (source == refresh->coord || source == refresh->normal);
+      }
+      entry.refreshable = entry.stale && follows;
+      ++it;
+    }
+  }
+
+  template <class Cache>
+  void drop_unused(Cache& cache) {
     std::erase_if(cache, [&](const auto& item) { return item.second.last_frame != frame; });
   }
 
@@ -418,21 +446,30 @@ struct Renderer::Impl {
 
   const GpuMesh* mesh_for(const NodePtr& geometry) {
     auto found = meshes.find(geometry.get());
-    if (found != meshes.end() && found->second.node.lock() == geometry) {
-      found->second.last_frame = frame;
-      return found->second.object.get();
+    const bool known = found != meshes.end() && found->second.node.lock() == geometry;
+    if (known) {
+      MeshEntry& entry = found->second;
+      entry.last_frame = frame;
+      if (!entry.stale) return entry.object.get();
+      if (entry.refreshable && refresh_vertices(*entry.kept) && entry.object->update_vertices(entry.kept->mesh)) {
+        entry.stale = false;
+        ++stats.meshes_refreshed;
+        return entry.object.get();
+      }
     }
     auto built = build_geometry(*geometry, options.geometry);
     if (!built) {
+      if (known) meshes.erase(found);
       warn(fmt::format("{} is not drawn: {}", geometry->type_name(), built.error().describe()));
       return nullptr;
     }
     for (const auto& warning : built->warnings) warn(fmt::format("{}: {}", geometry->type_name(), warning));
-    CacheEntry<GpuMesh> entry;
+    MeshEntry entry;
     entry.node = geometry;
-    entry.sources = std::move(built->sources);
+    entry.sources = built->sources;
     entry.object = std::make_unique<GpuMesh>(gl, built->mesh);
     entry.last_frame = frame;
+    if (known && built->refresh) entry.kept = std::make_unique<GeometryResult>(std::move(*built));
     ++stats.meshes_built;
     return (meshes[geometry.get()] = std::move(entry)).object.get();
   }
@@ -1206,7 +1243,7 @@ struct Renderer::Impl {
     stats.shapes = 0;
     stats.triangles = 0;
     subscribe(graph);
-    drop_changed(meshes);
+    mark_changed_meshes();
     drop_changed(textures);
     changed->clear();
 

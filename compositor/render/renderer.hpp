@@ -41,6 +41,7 @@ struct RenderStats {
   std::uint64_t shapes = 0;      // drawn in the last frame
   std::uint64_t triangles = 0;
   std::uint64_t meshes_built = 0;  // since the renderer was made
+  std::uint64_t meshes_refreshed = 0;  // vertices rewritten in place (refresh_vertices), since then
   std::uint64_t textures_loaded = 0;
 };
 

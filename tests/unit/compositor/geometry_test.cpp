@@ -389,6 +389,70 @@ TEST_F(Geometry, DefaultTexCoordsFollowTheBoundingBox) {
   EXPECT_EQ(mesh.texcoords[find_vertex(mesh, {2, 2, 0})], glm::vec2(0.5f, 0.5f));
 }
 
+void expect_same_mesh(const Mesh& actual, const Mesh& expected) {
+  EXPECT_EQ(actual.positions, expected.positions);
+  EXPECT_EQ(actual.normals, expected.normals);
+  EXPECT_EQ(actual.texcoords, expected.texcoords);
+  EXPECT_EQ(actual.colors, expected.colors);
+  EXPECT_EQ(actual.indices, expected.indices);
+  EXPECT_EQ(actual.bounds_min, expected.bounds_min);
+  EXPECT_EQ(actual.bounds_max, expected.bounds_max);
+}
+
+TEST_F(Geometry, RefreshedVerticesAreThoseOfANewBuild) {
+  NodePtr ifs = face_set({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0, 0}, {2, 1, 0}}, {0, 1, 2, -1, 0, 2, 3, -1, 1, 4, 5, 2, -1});
+  NodePtr normal = make("Normal");
+  set(normal, "vector", std::vector<Vec3f>(6, Vec3f{0, 0, 2}));
+  set(ifs, "normal", normal);
+  GeometryResult result = build(ifs);
+  ASSERT_TRUE(result.refresh.has_value());
+  EXPECT_TRUE(result.refresh->default_texcoords);
+
+  // Moved points and turned normals: the default mapping's box grows too.
+  const NodePtr coord = *ifs->get_if<NodePtr>("coord");
+  set(coord, "point", std::vector<Vec3f>{{0, 0, 0}, {1, 0, 0.5f}, {1, 1.5f, 0}, {-1, 1, 0}, {3, 0, 0}, {2, 1, 1}});
+  set(normal, "vector", std::vector<Vec3f>{{0, 0, 1}, {0, 1, 1}, {1, 0, 1}, {0, 0, 3}, {0, -1, 1}, {0, 0, 1}});
+  ASSERT_TRUE(refresh_vertices(result));
+  expect_same_mesh(result.mesh, build(ifs).mesh);
+  EXPECT_EQ(result.mesh.bounds_min, glm::vec3(-1, 0, 0));
+}
+
+TEST_F(Geometry, RefreshIsRefusedWhenTheBuildWouldDiffer) {
+  NodePtr ifs = face_set({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {0, 1, 2, -1, 0, 2, 3, -1});
+  NodePtr normal = make("Normal");
+  set(normal, "vector", std::vector<Vec3f>(4, Vec3f{0, 0, 1}));
+  set(ifs, "normal", normal);
+  const NodePtr coord = *ifs->get_if<NodePtr>("coord");
+  GeometryResult result = build(ifs);
+  ASSERT_TRUE(result.refresh.has_value());
+  const Mesh before = result.mesh;
+
+  // A face that collapses to a line is no longer drawn: only a new build knows its triangles.
+  set(coord, "point", std::vector<Vec3f>{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}});
+  EXPECT_FALSE(refresh_vertices(result));
+  EXPECT_EQ(build(ifs).mesh.indices.size(), 3u);
+  // One more point, or a non-finite one.
+  set(coord, "point", std::vector<Vec3f>{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {5, 5, 5}});
+  EXPECT_FALSE(refresh_vertices(result));
+  set(coord, "point", std::vector<Vec3f>{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, std::numeric_limits<float>::infinity(), 0}});
+  EXPECT_FALSE(refresh_vertices(result));
+  expect_same_mesh(result.mesh, before);
+
+  // Generated normals, normals per face and ear-clipped faces follow the points: no refresh.
+  set(ifs, "normal", NodePtr{});
+  EXPECT_FALSE(build(ifs).refresh.has_value());
+  set(ifs, "normal", normal);
+  set(ifs, "normalPerVertex", false);
+  set(normal, "vector", std::vector<Vec3f>(2, Vec3f{0, 0, 1}));
+  EXPECT_FALSE(build(ifs).refresh.has_value());
+  NodePtr quad = face_set({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {0, 1, 2, 3});
+  set(quad, "normal", make("Normal"));
+  set(*quad->get_if<NodePtr>("normal"), "vector", std::vector<Vec3f>(4, Vec3f{0, 0, 1}));
+  EXPECT_TRUE(build(quad).refresh.has_value());
+  set(quad, "convex", false);
+  EXPECT_FALSE(build(quad).refresh.has_value());
+}
+
 TEST_F(Geometry, BadIndicesSkipTheirFaceWithAWarning) {
   NodePtr ifs = face_set({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}, {0, 1, 2, -1, 0, 1, 9, -1, 0, -5, 2, -1, 0, 1});
   const GeometryResult result = build(ifs);

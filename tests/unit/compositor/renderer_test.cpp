@@ -1,7 +1,7 @@
 // The scene renderer on hand-built graphs, drawn with OSMesa: 2-D units and pixel metrics, the
 // VRML lighting model with the headlight, materials, transparency, Switch, LOD, Collision, a
 // Layer3D in a 2-D scene, the 3-D Background, PixelTexture orientation, mesh caching with
-// rebuilds on field changes, and determinism.
+// rebuilds on field changes and in-place vertex refreshes, and determinism.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -226,6 +226,50 @@ TEST_F(RendererTest, MeshesAreKeptAndRebuiltWhenTheirFieldsChange) {
   const Frame frame = draw(graph);
   EXPECT_EQ(renderer_->stats().meshes_built, 2u);
   expect_near(frame.at(60, 100), {0, 0, 0, 255}, 0);  // the smaller box no longer reaches x = 60
+}
+
+TEST_F(RendererTest, AMeshWhosePointsAndNormalsMoveIsRefreshedAsItWouldBeBuilt) {
+  bifs::SceneGraph graph;
+  const SceneLayout kMetres{200, 200, false};  // 24 pixels a unit at z = 0
+  auto coord = make(graph, "Coordinate", {{"point", std::vector<bifs::Vec3f>{{-2, -2, 0}, {2, -2, 0}, {2, 2, 0}, {-2, 2, 0}}}});
+  auto normal = make(graph, "Normal", {{"vector", std::vector<bifs::Vec3f>(4, bifs::Vec3f{0, 0, 1})}});
+  auto faces = make(graph, "IndexedFaceSet",
+                    {{"coord", coord}, {"normal", normal}, {"coordIndex", std::vector<std::int32_t>{0, 1, 2, -1, 0, 2, 3, -1}}});
+  auto appearance = make(graph, "Appearance", {{"material", make(graph, "Material")}});
+  set_root(graph, make(graph, "Group", {{"children", std::vector<NodePtr>{make(graph, "Shape", {{"appearance", appearance}, {"geometry", faces}})}}}));
+  draw(graph, kMetres);
+  const auto move = [&](float shift, float tilt) {
+    const std::vector<bifs::Vec3f> points{{-2 + shift, -2, 0}, {2 + shift, -2, 0}, {2 + shift, 2, 0}, {-2 + shift, 2, 0}};
+    ASSERT_TRUE(graph.set_field(*coord, *coord->field_index("point"), points));
+    ASSERT_TRUE(graph.set_field(*normal, *normal->field_index("vector"), std::vector<bifs::Vec3f>(4, bifs::Vec3f{tilt, 0, 1})));
+  };
+  move(1, 0.5f);  // the first change builds it again and keeps the build
+  draw(graph, kMetres);
+  EXPECT_EQ(renderer_->stats().meshes_built, 2u);
+  move(-1, -0.7f);  // later ones rewrite its vertices
+  const Frame refreshed = draw(graph, kMetres);
+  EXPECT_EQ(renderer_->stats().meshes_built, 2u);
+  EXPECT_EQ(renderer_->stats().meshes_refreshed, 1u);
+  expect_near(refreshed.at(20, 100), {0, 0, 0, 255}, 0);  // the square now spans x = 28 to 124
+  EXPECT_NE(refreshed.at(60, 100), (Rgba{0, 0, 0, 255}));
+
+  // Any other field of the geometry builds it: the same pixels.
+  ASSERT_TRUE(graph.set_field(*faces, *faces->field_index("solid"), true));
+  const Frame built = draw(graph, kMetres);
+  EXPECT_EQ(renderer_->stats().meshes_built, 3u);
+  EXPECT_EQ(built.rgba, refreshed.rgba);
+
+  // A face that collapses cannot be refreshed: built again, and not drawn.
+  move(0, 0);
+  draw(graph, kMetres);
+  ASSERT_TRUE(graph.set_field(*coord, *coord->field_index("point"),
+                              std::vector<bifs::Vec3f>{{-2, -2, 0}, {0, 0, 0}, {2, 2, 0}, {-2, 2, 0}}));
+  const Frame collapsed = draw(graph, kMetres);
+  EXPECT_EQ(renderer_->stats().meshes_built, 4u);
+  EXPECT_EQ(renderer_->stats().meshes_refreshed, 2u);
+  EXPECT_EQ(renderer_->stats().triangles, 1u);
+  expect_near(collapsed.at(124, 124), {0, 0, 0, 255}, 0);  // the lower right half is gone
+  EXPECT_NE(collapsed.at(76, 76), (Rgba{0, 0, 0, 255}));
 }
 
 TEST_F(RendererTest, PixelTextureStartsAtTheLowerLeft) {
