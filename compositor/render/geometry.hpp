@@ -50,8 +50,8 @@ struct GeometryResult {
   // What was skipped and why (an index out of range, a degenerate face…), one line each, each
   // starting with the node type; past 64 lines, one last line counts the rest.
   std::vector<std::string> warnings;
-  // Set for an IndexedFaceSet (not a PROTO instance) whose given per-vertex normals and
-  // convex or triangular faces allow refresh_vertices.
+  // Set for a 3-D IndexedFaceSet with a Normal whose corners each take the normal, colour and
+  // texture coordinate of their point's index, and whose faces are convex or triangles.
   std::optional<VertexRefresh> refresh;
 };
 

@@ -1,6 +1,6 @@
 // The face's cost per frame: FAP frame → deformed mesh (the interpretation alone, and with the
 // animator's completion and high-level FAPs), the deformed mesh into renderedFace, renderedFace's
-// IndexedFaceSets tessellated, and the whole `face play` path drawn offscreen.
+// IndexedFaceSets tessellated or refreshed, and the whole `face play` path drawn offscreen.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -88,20 +88,32 @@ void BM_WriteRenderedFace(benchmark::State& state) {
 }
 BENCHMARK(BM_WriteRenderedFace)->Unit(benchmark::kMillisecond);
 
-// What the renderer does with each IndexedFaceSet of renderedFace when its points change.
-void BM_TessellateRenderedFace(benchmark::State& state) {
-  const auto& model = visual::face::default_face_model();
-  auto animator = visual::face::FaceAnimator::create(model);
+// renderedFace's IndexedFaceSets, holding a talking frame.
+struct RenderedFaceGeometry {
   bifs::SceneGraph graph;
-  auto rendered = visual::face::RenderedFace::create(graph, model);
-  auto face = graph.create_node("Face");
-  if (!animator || !rendered || !face || !rendered->write(graph, **face, animator->animate(animator->resolve(talking_frame(3))))) {
+  std::vector<bifs::NodePtr> geometries;
+
+  bool make() {
+    const auto& model = visual::face::default_face_model();
+    auto animator = visual::face::FaceAnimator::create(model);
+    auto rendered = visual::face::RenderedFace::create(graph, model);
+    auto face = graph.create_node("Face");
+    if (!animator || !rendered || !face || !rendered->write(graph, **face, animator->animate(animator->resolve(talking_frame(3)))))
+      return false;
+    for (const bifs::NodePtr& shape : *rendered->root()->get_if<std::vector<bifs::NodePtr>>("children"))
+      geometries.push_back(*shape->get_if<bifs::NodePtr>("geometry"));
+    return true;
+  }
+};
+
+// What the renderer did with each IndexedFaceSet of renderedFace whenever its points changed…
+void BM_TessellateRenderedFace(benchmark::State& state) {
+  RenderedFaceGeometry face;
+  if (!face.make()) {
     state.SkipWithError("cannot set up the face");
     return;
   }
-  std::vector<bifs::NodePtr> geometries;
-  for (const bifs::NodePtr& shape : *rendered->root()->get_if<std::vector<bifs::NodePtr>>("children"))
-    geometries.push_back(*shape->get_if<bifs::NodePtr>("geometry"));
+  const std::vector<bifs::NodePtr>& geometries = face.geometries;
   std::size_t triangles = 0;
   for (auto _ : state) {
     triangles = 0;
@@ -118,6 +130,31 @@ void BM_TessellateRenderedFace(benchmark::State& state) {
   state.counters["frames/s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TessellateRenderedFace)->Unit(benchmark::kMillisecond);
+
+// … and what it does now from the second change on: the vertices rewritten from the new values.
+void BM_RefreshRenderedFace(benchmark::State& state) {
+  RenderedFaceGeometry face;
+  if (!face.make()) {
+    state.SkipWithError("cannot set up the face");
+    return;
+  }
+  std::vector<compositor::GeometryResult> built;
+  for (const bifs::NodePtr& geometry : face.geometries) {
+    auto result = compositor::build_geometry(*geometry);
+    if (!result || !result->refresh) {
+      state.SkipWithError("a mesh of renderedFace cannot be refreshed");
+      return;
+    }
+    built.push_back(std::move(*result));
+  }
+  for (auto _ : state) {
+    for (compositor::GeometryResult& result : built) {
+      if (!compositor::refresh_vertices(result)) state.SkipWithError("refresh_vertices refused");
+    }
+  }
+  state.counters["frames/s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RefreshRenderedFace)->Unit(benchmark::kMillisecond);
 
 void BM_FacePlayFrame(benchmark::State& state) {
   auto stage = compositor::FaceStage::create(visual::face::default_face_model(),
