@@ -59,18 +59,21 @@ TEST(FrameRenderer, TenThousandFramesKeepMemoryFlat) {
   auto session = compositor::FrameRenderer::open(file.path(), options);
   ASSERT_TRUE(session) << session.error().describe();
   constexpr int kFrames = 10'000;
-  std::uint64_t after_warm_up = 0, meshes_after_warm_up = 0;
+  std::uint64_t after_warm_up = 0, meshes_after_warm_up = 0, refreshes_after_warm_up = 0;
   for (int k = 0; k < kFrames; ++k) {
     auto frame = (*session)->render_at(k / 25.0);
     ASSERT_TRUE(frame) << k << ": " << frame.error().describe();
     if (k == 500) {
       after_warm_up = resident_bytes();
       meshes_after_warm_up = (*session)->renderer().stats().meshes_built;
+      refreshes_after_warm_up = (*session)->renderer().stats().meshes_refreshed;
     }
   }
   const std::uint64_t at_end = resident_bytes();
-  std::printf("resident after 500 frames %.1f MiB, after %d frames %.1f MiB; meshes built %llu\n", after_warm_up / 1048576.0,
-              kFrames, at_end / 1048576.0, static_cast<unsigned long long>((*session)->renderer().stats().meshes_built));
+  std::printf("resident after 500 frames %.1f MiB, after %d frames %.1f MiB; meshes built %llu, refreshed %llu\n",
+              after_warm_up / 1048576.0, kFrames, at_end / 1048576.0,
+              static_cast<unsigned long long>((*session)->renderer().stats().meshes_built),
+              static_cast<unsigned long long>((*session)->renderer().stats().meshes_refreshed));
 #if defined(__SANITIZE_ADDRESS__)
   // AddressSanitizer keeps freed memory in quarantine (up to 256 MiB), so resident memory says
   // nothing there; its leak check at exit still runs.
@@ -78,10 +81,12 @@ TEST(FrameRenderer, TenThousandFramesKeepMemoryFlat) {
 #else
   EXPECT_LT(at_end, after_warm_up + (4u << 20));
 #endif
-  // The face's meshes change with each of the FBA stream's 50 frames (2 s); after it, the
-  // animation moves Transforms only and no mesh is built again.
+  // The face's meshes change with each of the FBA stream's 50 frames (2 s): built again on the
+  // first change, their vertices refreshed on the others. After it, the animation moves
+  // Transforms only and no mesh is built or refreshed again.
   EXPECT_EQ((*session)->renderer().stats().meshes_built, meshes_after_warm_up);
-  EXPECT_GT(meshes_after_warm_up, 50u);
+  EXPECT_EQ((*session)->renderer().stats().meshes_refreshed, refreshes_after_warm_up);
+  EXPECT_GT(refreshes_after_warm_up, 50u);
 }
 
 }  // namespace
