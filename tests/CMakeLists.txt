@@ -1,7 +1,7 @@
 if(M4FACE_BUILD_TESTS)
   include(GoogleTest)
   add_library(m4face_test_support STATIC support/corpus.cpp support/scene_file.cpp support/face_movie.cpp
-    support/command_run.cpp support/image_compare.cpp)
+    support/command_run.cpp support/image_compare.cpp support/rendered_face.cpp)
   target_link_libraries(m4face_test_support PUBLIC m4face::m4face m4face_sample_file GTest::gtest)
   target_include_directories(m4face_test_support PUBLIC ${PROJECT_SOURCE_DIR})
   m4face_warnings(m4face_test_support)

@@ -13,11 +13,13 @@
 #include <map>
 #include <sstream>
 
-#include "tests/support/image_compare.hpp"
 #include "compositor/output/png_sink.hpp"
 #include "compositor/player/face_stage.hpp"
+#include "compositor/player/frame_renderer.hpp"
 #include "compositor/render/image_loader.hpp"
 #include "tests/support/corpus.hpp"
+#include "tests/support/image_compare.hpp"
+#include "tests/support/rendered_face.hpp"
 #include "visual/face/default_model.hpp"
 #include "visual/face/fap_source.hpp"
 
@@ -200,6 +202,36 @@ TEST(CorpusFacePlay, GoldenFrames) {
       }
     }
   }
+}
+
+}  // namespace
+
+namespace {
+
+// BIFS commands on a FAP node animate the drawn face: GPAC's face5_cmds scene sets open_jaw 10,
+// replaces it by 200 at 500 ms and sends an expression (fear) at 1000 ms.
+TEST(CorpusFaceScene, BifsCommandsOnTheFapNodeAnimateTheFace) {
+  M4F_REQUIRE_CORPUS(root);
+  compositor::FrameRendererOptions options;
+  options.width = 160;
+  options.height = 120;
+  auto session = compositor::FrameRenderer::open((root / "bifs/face/face5_cmds/scene.mp4").string(), options);
+  ASSERT_TRUE(session) << session.error().describe();
+  const auto& model = visual::face::default_face_model();
+  auto animator = visual::face::FaceAnimator::create(model);
+  ASSERT_TRUE(animator);
+  const float mns = float(animator->interpretation().fapu().mns);
+  auto point_at = [&](double seconds, visual::FeaturePointId point) {
+    auto frame = (*session)->render_at(seconds);
+    EXPECT_TRUE(frame) << frame.error().describe();
+    return test::rendered_feature_point((*session)->player().graph(), "FACE5", point).value_or(glm::vec3(0));
+  };
+  EXPECT_NEAR(point_at(0.2, {2, 1}).y, model.feature_point({2, 1}).y - 10 * mns, 1e-4f);
+  const float brow_before = point_at(0.6, {4, 1}).y;
+  EXPECT_NEAR(point_at(0.7, {2, 1}).y, model.feature_point({2, 1}).y - 200 * mns, 1e-4f);
+  // Fear raises the inner brows; open_jaw, set by the scene, keeps its value.
+  EXPECT_GT(point_at(1.2, {4, 1}).y, brow_before + 0.01f);
+  EXPECT_NEAR(point_at(1.2, {2, 1}).y, model.feature_point({2, 1}).y - 200 * mns, 1e-4f);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "compositor/player/frame_renderer.hpp"
 #include "tests/support/face_movie.hpp"
+#include "tests/support/rendered_face.hpp"
 #include "visual/face/default_model.hpp"
 #include "visual/face/fap_interpretation.hpp"
 
@@ -26,19 +27,6 @@ visual::FapFrame jaw(int open) {
   visual::FapFrame frame;
   frame.set_value(3, open);
   return frame;
-}
-
-// The chin (feature point 2.1) as the Face's renderedFace holds it now.
-glm::vec3 rendered_chin(const Player& player) {
-  const bifs::NodePtr face = player.graph().find_by_name("F");
-  const auto& rendered = face->get<std::vector<bifs::NodePtr>>(*face->field_index("renderedFace"));
-  const auto& model = visual::face::default_face_model();
-  const visual::face::VertexRef chin = model.feature_points[*visual::feature_point_index({2, 1})];
-  const auto& shapes = rendered.at(0)->get<std::vector<bifs::NodePtr>>(*rendered[0]->field_index("children"));
-  const bifs::NodePtr geometry = *shapes.at(chin.mesh)->get_if<bifs::NodePtr>("geometry");
-  const bifs::NodePtr coordinate = *geometry->get_if<bifs::NodePtr>("coord");
-  const bifs::Vec3f p = coordinate->get_if<std::vector<bifs::Vec3f>>("point")->at(chin.vertex);
-  return {p.x, p.y, p.z};
 }
 
 TEST(FaceRender, AnFbaTrackAnimatesTheDrawnFaceInTimeWithItsStamps) {
@@ -74,7 +62,9 @@ TEST(FaceRender, AnFbaTrackAnimatesTheDrawnFaceInTimeWithItsStamps) {
     ASSERT_TRUE(frame) << frame.error().describe();
     images.emplace_back(frame->rgba.begin(), frame->rgba.end());
     // The hinge drops the chin by exactly open_jaw × MNS.
-    EXPECT_NEAR(rendered_chin((*session)->player()).y, neutral_chin.y - float(m.open_jaw) * mns, 1e-4f) << m.seconds << " s";
+    const auto chin = test::rendered_feature_point((*session)->player().graph(), "F", {2, 1});
+    ASSERT_TRUE(chin);
+    EXPECT_NEAR(chin->y, neutral_chin.y - float(m.open_jaw) * mns, 1e-4f) << m.seconds << " s";
   }
   auto differing = [&](std::size_t a, std::size_t b) {
     std::size_t count = 0;
