@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   add(&m4f::app::add_fap_command, "fap", "Encode, decode and measure facial animation (FBA) streams and .fap files");
   add(&m4f::app::add_render_command, "render", "Play a scene and draw it offscreen: PNG frames, a Y4M stream or raw RGBA");
   add(&m4f::app::add_snapshot_command, "snapshot", "Draw one frame of a scene at a time, as a PNG file");
-  add(&m4f::app::add_face_command, "face", "The default face model animated by FAPs: play a .fap/.fba/.mp4, draw the expression and viseme sheet");
+  add(&m4f::app::add_face_command, "face", "The default face model animated by FAPs: play a .fap/.fba/.mp4, draw the expression and viseme sheet, export glTF");
   CLI11_PARSE(app, argc, argv);
   for (auto& [sub, run] : runners) {
     if (sub->parsed()) return run();
