@@ -27,14 +27,14 @@ set(M4FACE_FACE_MODEL_GLB ${CMAKE_CURRENT_BINARY_DIR}/assets/default_face.glb)
 add_custom_command(
   OUTPUT ${M4FACE_FACE_MODEL_GLB} ${CMAKE_CURRENT_BINARY_DIR}/assets/default_face_glb.cpp
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/assets
-  COMMAND m4face_face_model_generator ${CMAKE_CURRENT_SOURCE_DIR}/assets/canonical_face_model.obj
+  COMMAND m4face_face_model_generator ${CMAKE_CURRENT_SOURCE_DIR}/assets/canonical_face_mesh.txt
           ${M4FACE_FACE_MODEL_GLB} ${CMAKE_CURRENT_BINARY_DIR}/assets/default_face_glb.cpp
-  DEPENDS m4face_face_model_generator ${CMAKE_CURRENT_SOURCE_DIR}/assets/canonical_face_model.obj
+  DEPENDS m4face_face_model_generator ${CMAKE_CURRENT_SOURCE_DIR}/assets/canonical_face_mesh.txt
   COMMENT "Building the default face model"
   VERBATIM)
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/assets/default_face_glb.cpp PROPERTIES COMPILE_OPTIONS "-Wno-overlength-strings")
 install(FILES ${M4FACE_FACE_MODEL_GLB} DESTINATION ${CMAKE_INSTALL_DATADIR}/m4face)
-install(FILES assets/NOTICE assets/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/m4face)
+install(FILES assets/NOTICE DESTINATION ${CMAKE_INSTALL_DATADIR}/m4face)
 
 install(TARGETS m4face_visual EXPORT m4faceTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

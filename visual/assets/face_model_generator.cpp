@@ -2,7 +2,7 @@
 // writes it as a binary glTF 2.0 file plus a C++ source holding the same bytes, which the visual
 // library embeds (visual/face/default_model.cpp reads them). Run by CMake at build time:
 //
-//   face_model_generator canonical_face_model.obj default_face.glb default_face_glb.cpp
+//   face_model_generator canonical_face_mesh.txt default_face.glb default_face_glb.cpp
 //
 // The face is MediaPipe's canonical face mesh (Apache-2.0, see NOTICE) with the eyes and the mouth
 // cut open, the eyelids opened to the iris, the lips closed, and Loop-subdivided twice. Everything
@@ -80,50 +80,37 @@ float smoothstep(float edge0, float edge1, float x) {
 
 // ---- The canonical face --------------------------------------------------------------------
 
-struct ObjFace {
+struct CanonicalFace {
   std::vector<vec3> positions;
   std::vector<vec2> texcoords;  // per position (the canonical mesh has one UV per vertex)
   std::vector<std::uint32_t> triangles;
 };
 
-ObjFace read_obj(const std::string& path) {
+// canonical_face_mesh.txt: '#' comment lines, "<vertices> <triangles>", then "x y z u v" per
+// vertex and "a b c" per triangle (indices from 0).
+CanonicalFace read_canonical_mesh(const std::string& path) {
   std::ifstream in(path);
   if (!in) fail("cannot open " + path);
-  ObjFace obj;
-  std::vector<vec2> uvs;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> corners;
-  std::string line;
+  std::string text, line;
   while (std::getline(in, line)) {
-    std::istringstream words(line);
-    std::string kind;
-    words >> kind;
-    if (kind == "v") {
-      vec3 p;
-      words >> p.x >> p.y >> p.z;
-      obj.positions.push_back(p);
-    } else if (kind == "vt") {
-      vec2 t;
-      words >> t.x >> t.y;
-      uvs.push_back(t);
-    } else if (kind == "f") {
-      std::string corner;
-      int count = 0;
-      while (words >> corner) {
-        unsigned v = 0, t = 0;
-        if (std::sscanf(corner.c_str(), "%u/%u", &v, &t) != 2 || v == 0 || t == 0) fail("bad face corner " + corner);
-        corners.emplace_back(v - 1, t - 1);
-        ++count;
-      }
-      if (count != 3) fail("the canonical face must be triangles");
-    }
+    if (!line.empty() && line[0] != '#') text += line + '\n';
   }
-  obj.texcoords.assign(obj.positions.size(), vec2(0));
-  for (const auto& [v, t] : corners) {
-    if (v >= obj.positions.size() || t >= uvs.size()) fail("face index out of range");
-    obj.texcoords[v] = uvs[t];
-    obj.triangles.push_back(v);
+  std::istringstream words(text);
+  std::size_t vertices = 0, triangles = 0;
+  if (!(words >> vertices >> triangles) || vertices != 468) fail("expected the 468-vertex canonical face");
+  CanonicalFace obj;
+  for (std::size_t v = 0; v < vertices; ++v) {
+    vec3 p;
+    vec2 t;
+    if (!(words >> p.x >> p.y >> p.z >> t.x >> t.y)) fail("short vertex list");
+    obj.positions.push_back(p);
+    obj.texcoords.push_back(t);
   }
-  if (obj.positions.size() != 468) fail("expected the 468-vertex canonical face");
+  for (std::size_t k = 0; k < 3 * triangles; ++k) {
+    std::uint32_t index = 0;
+    if (!(words >> index) || index >= vertices) fail("bad triangle index");
+    obj.triangles.push_back(index);
+  }
   return obj;
 }
 
@@ -142,7 +129,7 @@ constexpr std::uint32_t kForeheadTop = 10;
 // middle line to kEyeOpening, the change fading out over the lids.
 constexpr float kEyeOpening = 1.0f;
 
-void open_eyes(ObjFace& face) {
+void open_eyes(CanonicalFace& face) {
   for (const auto* loop : {&kRightEyeLoop, &kLeftEyeLoop}) {
     const vec3 upper = face.positions[(*loop)[4]], lower = face.positions[(*loop)[12]];
     const vec3 inner = face.positions[(*loop)[8]], outer = face.positions[(*loop)[0]];
@@ -160,7 +147,7 @@ void open_eyes(ObjFace& face) {
 
 // Neutral lips touch: each inner-contour pair meets at its midpoint, the lips following with a
 // falloff; the corners stay.
-void close_lips(ObjFace& face) {
+void close_lips(CanonicalFace& face) {
   std::vector<vec3> offsets(kUpperInnerLip.size());
   for (std::size_t i = 0; i < kUpperInnerLip.size(); ++i) {
     const vec3 middle = (face.positions[kUpperInnerLip[i]] + face.positions[kLowerInnerLip[i]]) / 2.0f;
@@ -188,7 +175,7 @@ void close_lips(ObjFace& face) {
 }
 
 // Drops the triangles that span an opening: those with all three corners on its contour.
-void cut_opening(ObjFace& face, const std::set<std::uint32_t>& contour) {
+void cut_opening(CanonicalFace& face, const std::set<std::uint32_t>& contour) {
   std::vector<std::uint32_t> kept;
   for (std::size_t t = 0; t < face.triangles.size(); t += 3) {
     if (contour.count(face.triangles[t]) && contour.count(face.triangles[t + 1]) && contour.count(face.triangles[t + 2])) continue;
@@ -199,7 +186,7 @@ void cut_opening(ObjFace& face, const std::set<std::uint32_t>& contour) {
 
 // One step of Loop subdivision (Loop 1987) with boundary curves as cubic B-splines; `corners`
 // keep their place. Old vertices keep their indices. Texture coordinates interpolate linearly.
-void loop_subdivide(ObjFace& face, const std::set<std::uint32_t>& corners) {
+void loop_subdivide(CanonicalFace& face, const std::set<std::uint32_t>& corners) {
   const std::size_t n = face.positions.size();
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> opposite;  // edge → far corners
   for (std::size_t t = 0; t < face.triangles.size(); t += 3) {
@@ -731,7 +718,7 @@ float polyline_distance(vec2 p, const std::vector<vec2>& line) {
 
 // Skin tone, red lips, dark eyebrows, lash lines and faint cheeks, painted in the canonical
 // face's texture space from its landmarks' UVs; rows top first (t = 1 at the top).
-std::vector<std::uint8_t> paint_skin(const ObjFace& face) {
+std::vector<std::uint8_t> paint_skin(const CanonicalFace& face) {
   const auto uvs = [&](auto indices) {
     std::vector<vec2> out;
     for (auto i : indices) out.push_back(face.texcoords[i]);
@@ -838,9 +825,9 @@ nlohmann::json vec(vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 4) fail("usage: face_model_generator canonical_face_model.obj out.glb out.cpp");
-  ObjFace face = read_obj(argv[1]);
-  const ObjFace canonical = face;
+  if (argc != 4) fail("usage: face_model_generator canonical_face_mesh.txt out.glb out.cpp");
+  CanonicalFace face = read_canonical_mesh(argv[1]);
+  const CanonicalFace canonical = face;
   open_eyes(face);
   close_lips(face);
   cut_opening(face, {kRightEyeLoop.begin(), kRightEyeLoop.end()});
