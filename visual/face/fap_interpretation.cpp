@@ -295,7 +295,6 @@ systems::Result<FapInterpretation> FapInterpretation::create(const FaceModel& mo
       {65, 1.1f * ear_size, 0, false}, {66, 1.1f * ear_size, 0, false},
       {67, 1.1f * ear_size, 0, false}, {68, 1.1f * ear_size, 0, false},
   };
-  std::vector<std::vector<float>> distance_of(specs.size());
   for (std::size_t s = 0; s < specs.size(); ++s) {
     const FapInfo& info = *fap_info(specs[s].fap);
     const VertexRef point = model.feature_points[point_index(info.point)];
@@ -316,10 +315,10 @@ systems::Result<FapInterpretation> FapInterpretation::create(const FaceModel& mo
     if (!(radius > 0)) {
       return make_error(Errc::Invalid, fmt::format("the face model's feature points of FAP {} coincide", specs[s].fap));
     }
-    distance_of[s] = built.topology_[point.mesh].surface_distance(std::array{point.vertex}, radius);
+    const auto distance = built.topology_[point.mesh].surface_distance(std::array{point.vertex}, radius);
     FieldFap field{specs[s].fap, point.mesh, motion_direction(info.positive) * float(built.fapu_.of(info.unit)), {}};
-    for (std::uint32_t v = 0; v < distance_of[s].size(); ++v) {
-      float weight = falloff(distance_of[s][v] / radius);
+    for (std::uint32_t v = 0; v < distance.size(); ++v) {
+      float weight = falloff(distance[v] / radius);
       if (specs[s].lower_face_only && point.mesh == built.skin_) weight *= 1 - upper_share[v];
       if (specs[s].set != 0 && point.mesh == built.skin_) weight *= smoothstep(0.2f * brow_height, 0.9f * brow_height, to_eyes[v]);
       if (weight > 1e-4f) field.vertices.push_back({v, weight});
