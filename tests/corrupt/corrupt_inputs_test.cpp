@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <algorithm>
 #include <map>
 #include <optional>
@@ -35,6 +36,7 @@
 #include "systems/od/ui_config.hpp"
 #include "systems/sl/sl_packet.hpp"
 #include "tests/support/scene_file.hpp"
+#include "visual/face/default_model.hpp"
 #include "visual/fap/fap_file.hpp"
 #include "visual/fba/fba_decoder.hpp"
 
@@ -924,6 +926,33 @@ CORRUPT_FILE_TEST(ImageJpegFrameWithoutScan, "image-jpeg-frame-without-scan.jpg"
   const Error error = image_error(this_file());
   EXPECT_EQ(error.code, Errc::Invalid) << error.describe();
   EXPECT_TRUE(contains(error.message, "JPEG frame header without a scan (SOS)")) << error.describe();
+}
+
+// Face models (binary glTF, visual/face/default_model.hpp), read as read_face_model_glb reads
+// any .glb: the error names the input and what was wrong.
+
+Error face_model_error(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto model = visual::face::read_face_model_glb(bytes, path);
+  if (model) {
+    ADD_FAILURE() << path << " read";
+    return Error{};
+  }
+  EXPECT_TRUE(contains(model.error().describe(), path)) << model.error().describe();
+  return model.error();
+}
+
+CORRUPT_FILE_TEST(FaceModelJsonChunkPastEof, "face-model-json-chunk-past-eof.glb") {
+  const Error error = face_model_error(this_file());
+  EXPECT_EQ(error.code, Errc::Invalid) << error.describe();
+  EXPECT_TRUE(contains(error.message, "not a valid binary glTF file")) << error.describe();
+}
+
+CORRUPT_FILE_TEST(FaceModelWithoutMeshes, "face-model-without-meshes.glb") {
+  const Error error = face_model_error(this_file());
+  EXPECT_EQ(error.code, Errc::Invalid) << error.describe();
+  EXPECT_TRUE(contains(error.message, "0 meshes, expected 1 to 64")) << error.describe();
 }
 
 // Every file in files/ has a test, and every test's file exists.

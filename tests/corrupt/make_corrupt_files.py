@@ -1071,6 +1071,28 @@ def image_files():
     write("image-jpeg-frame-without-scan.jpg", b"\xff\xd8" + app0 + sof0 + b"\xff\xd9", "SOF0 at byte 20, no SOS")
 
 
+def glb(json_text, binary=b""):
+    """A glTF 2.0 binary (glTF 2.0 §4.4): header, JSON chunk padded with spaces, BIN chunk."""
+    body = json_text.encode()
+    body += b" " * ((4 - len(body) % 4) % 4)
+    chunks = u32le(len(body)) + b"JSON" + body
+    if binary:
+        binary += b"\0" * ((4 - len(binary) % 4) % 4)
+        chunks += u32le(len(binary)) + b"BIN\0" + binary
+    return b"glTF" + u32le(2) + u32le(12 + len(chunks)) + chunks
+
+
+def u32le(v):
+    return struct.pack("<I", v)
+
+
+def face_model_files():
+    minimal = '{"asset":{"version":"2.0"},"extras":{"m4face":{"version":1}}}'
+    whole = glb(minimal)
+    write("face-model-json-chunk-past-eof.glb", whole[:len(whole) - 8], "JSON chunk cut 8 bytes short")
+    write("face-model-without-meshes.glb", whole, "valid container, no meshes")
+
+
 def main():
     os.makedirs(OUT, exist_ok=True)
     # Files the fuzzers found (*.fuzz) are kept; everything else, and the .fuzz files of
@@ -1086,6 +1108,7 @@ def main():
     fap_files()
     fba_files()
     image_files()
+    face_model_files()
     print("\n".join(REPORT))
     return 0
 
