@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <string_view>
 #include <system_error>
 
 #include "systems/core/byte_source.hpp"
@@ -103,6 +104,33 @@ std::optional<HeaderSize> jpeg_size(std::span<const std::uint8_t> bytes) {
   }
   if (frame_size) frame_size->has_data = at + 2 <= bytes.size() && bytes[at + 1] == 0xDA;
   return frame_size;
+}
+
+// PNG §5.3: every chunk's length fits in what is left of the file, up to IEND. stb sizes its data
+// buffer from a chunk's claimed length before reading it, so a few bytes claiming 2 GiB would
+// allocate 2 GiB. Returns the byte offset of the first chunk that does not fit.
+struct ChunkPastEnd {
+  std::size_t offset;
+  std::string type;
+  std::uint32_t length;
+  std::size_t remaining;
+};
+
+std::optional<ChunkPastEnd> png_chunk_past_end(std::span<const std::uint8_t> bytes) {
+  std::size_t at = 8;
+  while (at < bytes.size()) {
+    if (bytes.size() - at < 8) return ChunkPastEnd{at, "", 0, bytes.size() - at};
+    const std::uint32_t length = be32(bytes, at);
+    std::string type(reinterpret_cast<const char*>(bytes.data() + at + 4), 4);
+    for (char& c : type) {
+      if (c < 0x20 || c > 0x7E) c = '.';
+    }
+    const std::size_t remaining = bytes.size() - at - 8;
+    if (std::uint64_t(length) + 4 > remaining) return ChunkPastEnd{at, type, length, remaining};
+    if (type == "IEND") break;
+    at += 12 + std::size_t(length);
+  }
+  return std::nullopt;
 }
 
 struct StbFree {
@@ -256,6 +284,18 @@ Result<RgbaImage> decode_image(std::span<const std::uint8_t> bytes, const std::s
                        fmt::format("{} of {}x{} pixels is larger than the limit of {} pixels and {} a side", format,
                                    size->width, size->height, ImageLoader::kMaxPixels, limits.max_texture_side),
                        name);
+  }
+  if (size && size->format == std::string_view("PNG")) {
+    if (const auto chunk = png_chunk_past_end(bytes)) {
+      Error error = chunk->type.empty()
+                        ? image_error(Errc::Truncated, fmt::format("PNG chunk header cut short: {} of 8 bytes", chunk->remaining), name)
+                        : image_error(Errc::Truncated,
+                                      fmt::format("PNG chunk \"{}\" claims {} bytes of data and CRC, {} remain", chunk->type,
+                                                  std::uint64_t(chunk->length) + 4, chunk->remaining),
+                                      name);
+      error.bit_offset = std::uint64_t(chunk->offset) * 8;
+      return error;
+    }
   }
   int width = 0, height = 0, components = 0;
   if (stbi_info_from_memory(data, length, &width, &height, &components) == 0) {

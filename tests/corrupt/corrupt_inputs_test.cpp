@@ -922,6 +922,14 @@ CORRUPT_FILE_TEST(ImagePngIdatCutShort, "image-png-idat-cut-short.png") {
   EXPECT_TRUE(contains(error.message, "cannot decode the PNG: ")) << error.describe();
 }
 
+CORRUPT_FILE_TEST(ImagePngChunkLengthPastEof, "image-png-chunk-length-past-eof.png") {
+  const Error error = image_error(this_file());
+  EXPECT_EQ(error.code, Errc::Truncated) << error.describe();
+  EXPECT_EQ(error.bit_offset, 57u * 8) << error.describe();
+  EXPECT_TRUE(contains(error.message, "PNG chunk \"IDAT\" claims 1711279181 bytes of data and CRC, 9 remain"))
+      << error.describe();
+}
+
 CORRUPT_FILE_TEST(ImageJpegFrameWithoutScan, "image-jpeg-frame-without-scan.jpg") {
   const Error error = image_error(this_file());
   EXPECT_EQ(error.code, Errc::Invalid) << error.describe();

@@ -1065,6 +1065,12 @@ def image_files():
     stream = zlib.compress(rows)
     write("image-png-idat-cut-short.png", png_file(4, 4, 2, stream[:len(stream) // 2]),
           f"IDAT holds {len(stream) // 2} of {len(stream)} zlib bytes")
+    # A second IDAT whose length field claims 1.7 GB over the 9 bytes left: refused before stb
+    # would size its buffer from the claim.
+    first = png_chunk(b"IDAT", stream[:12])
+    claimed = u32(0x66000C49) + b"IDAT" + stream[12:21]
+    png = b"\x89PNG\r\n\x1a\n" + png_chunk(b"IHDR", u32(4) + u32(4) + bytes([8, 2, 0, 0, 0]))
+    write("image-png-chunk-length-past-eof.png", png + first + claimed, f"second IDAT at byte {len(png) + len(first)}")
     # ISO/IEC 10918-1 §B.2: SOI, APP0 (JFIF), SOF0 for 16x16 grey, EOI: a frame with no scan.
     app0 = b"\xff\xe0" + u16(16) + b"JFIF\x00\x01\x01\x00\x00\x01\x00\x01\x00\x00"
     sof0 = b"\xff\xc0" + u16(11) + bytes([8]) + u16(16) + u16(16) + bytes([1, 1, 0x11, 0])

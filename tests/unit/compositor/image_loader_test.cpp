@@ -1,6 +1,7 @@
 // The texture image loader: SFImage to RGBA (VRML97 §5.5), PNG/JPEG decoding with its limits,
 // MFURL resolution (VRML97 §4.5.2) of file URLs from the scene's folder, "od:" URLs through the
 // OD table into the scene's MP4, the first-that-loads rule, the cache and the errors.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -233,14 +234,18 @@ TEST(DecodeImage, CorruptBytesAreInvalidAndNameTheImage) {
   EXPECT_TRUE(contains(not_image.error().describe(), "notes.png: ")) << not_image.error().describe();
   EXPECT_TRUE(contains(not_image.error().message, "unknown image type")) << not_image.error().message;
 
-  // A valid header whose compressed pixels are cut short.
+  // A valid header whose file ends inside the IDAT chunk (the IEND chunk's 12 bytes and 8 of IDAT's).
+  // stb writes the signature, IHDR (25 bytes), IDAT at byte 33 and IEND.
   auto png = png_bytes(3, 2, 3, kRgb);
+  const std::size_t idat_length = png.size() - 33 - 12 - 12;
   png.resize(png.size() - 20);
   auto cut = decode_image(png, "cut.png");
   ASSERT_FALSE(cut);
-  EXPECT_EQ(cut.error().code, Errc::Invalid);
+  EXPECT_EQ(cut.error().code, Errc::Truncated);
   EXPECT_EQ(cut.error().file, "cut.png");
-  EXPECT_TRUE(contains(cut.error().message, "cannot decode the PNG: ")) << cut.error().message;
+  EXPECT_EQ(cut.error().bit_offset, 33u * 8);
+  EXPECT_EQ(cut.error().message, fmt::format("PNG chunk \"IDAT\" claims {} bytes of data and CRC, {} remain", idat_length + 4,
+                                             idat_length - 4));
 
   EXPECT_FALSE(decode_image({}, "empty.png"));
 }
@@ -389,7 +394,7 @@ TEST(ImageLoader, NoUrlLoadsNamesEachWithItsReason) {
   EXPECT_FALSE(loader.load({}, folder.no_objects));
 }
 
-TEST(ImageLoader, CorruptFileIsInvalidWithItsName) {
+TEST(ImageLoader, CutFileIsTruncatedWithItsName) {
   SceneFolder folder;
   const fs::path broken = folder.logo.parent_path() / "broken.png";
   auto bytes = png_bytes(3, 2, 3, kRgb);
@@ -399,10 +404,13 @@ TEST(ImageLoader, CorruptFileIsInvalidWithItsName) {
   const std::vector<Url> urls = {file_url("broken.png")};
   auto image = loader.load(urls, folder.no_objects);
   ASSERT_FALSE(image);
-  EXPECT_EQ(image.error().code, Errc::Invalid);
+  EXPECT_EQ(image.error().code, Errc::Truncated);
   EXPECT_EQ(image.error().file, broken.string());
   EXPECT_EQ(image.error().context, "url \"broken.png\"");
-  EXPECT_TRUE(contains(image.error().describe(), broken.string() + ": url \"broken.png\": Invalid: cannot decode the PNG"))
+  // Half of the file ends inside the header of IDAT, the chunk after the signature and IHDR.
+  EXPECT_EQ(image.error().describe(), fmt::format("{}: byte 33: url \"broken.png\": Truncated: PNG chunk header cut short: "
+                                                  "{} of 8 bytes",
+                                                  broken.string(), bytes.size() - 33))
       << image.error().describe();
 }
 
