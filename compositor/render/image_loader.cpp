@@ -74,14 +74,27 @@ std::optional<HeaderSize> png_size(std::span<const std::uint8_t> bytes) {
   return HeaderSize{"PNG", be32(bytes, 16), be32(bytes, 20)};
 }
 
-// ISO/IEC 10918-1 §B.2: marker segments after SOI up to the first frame header SOFn, whose
-// Y and X follow its length and sample precision, and on to the frame's first scan SOS.
-std::optional<HeaderSize> jpeg_size(std::span<const std::uint8_t> bytes) {
-  if (!starts_with(bytes, {0xFF, 0xD8})) return std::nullopt;
+// ISO/IEC 10918-1 §B.2: the marker segments from SOI to EOI, through the entropy-coded data of
+// each scan, where a 0xFF is followed by a stuffed 0x00 or RSTn (§B.1.1.5). The first frame
+// header SOFn gives Y and X after its length and sample precision. Each DHT is checked as well
+// (§B.2.4.2: at most 256 codes a table): stb 2.27 writes a table's code lengths into a 257-byte
+// array without that check, and progressive files may carry a DHT between scans.
+struct JpegWalk {
   std::optional<HeaderSize> frame_size;
-  std::size_t at = 2;
+  std::optional<std::size_t> bad_huffman_table;  // the byte where a table of over 256 codes starts
+};
+
+std::optional<JpegWalk> walk_jpeg(std::span<const std::uint8_t> bytes) {
+  // SOI, after as many fill bytes as stb skips.
+  std::size_t at = 0;
+  while (at < bytes.size() && bytes[at] == 0xFF) ++at;
+  if (at == 0 || at == bytes.size() || bytes[at] != 0xD8) return std::nullopt;
+  ++at;
+  JpegWalk walk;
+  auto& frame_size = walk.frame_size;
+  bool scan_after_frame = false;
   while (at + 4 <= bytes.size()) {
-    if (bytes[at] != 0xFF) {  // padding between segments, which decoders (stb too) skip
+    if (bytes[at] != 0xFF) {  // entropy-coded data, or padding that decoders (stb too) skip
       ++at;
       continue;
     }
@@ -90,25 +103,37 @@ std::optional<HeaderSize> jpeg_size(std::span<const std::uint8_t> bytes) {
       ++at;
       continue;
     }
-    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {  // TEM, RSTn: no length
+    if (marker == 0x00 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {  // stuffing, TEM, RSTn
       at += 2;
       continue;
     }
-    if (marker == 0xD9 || marker == 0xDA) break;  // EOI, or SOS: the entropy-coded data follows
+    if (marker == 0xD9) break;  // EOI: stb reads no further
+    const std::size_t segment_end = std::min(bytes.size(), at + 2 + be16(bytes, at + 2));
     const bool frame = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
     if (frame && !frame_size) {
-      if (at + 9 > bytes.size()) return std::nullopt;
+      if (at + 9 > bytes.size()) break;
       frame_size = HeaderSize{"JPEG", be16(bytes, at + 7), be16(bytes, at + 5), false};
     }
-    at += 2 + be16(bytes, at + 2);
+    if (marker == 0xDA && frame_size) scan_after_frame = true;
+    if (marker == 0xC4) {
+      // Tc/Th, then 16 counts of codes per length, then the values. Like stb, a table that starts
+      // inside the segment is read whole, and bytes past the file read as zero.
+      for (std::size_t table = at + 4; table < segment_end && !walk.bad_huffman_table;) {
+        std::size_t codes = 0;
+        for (std::size_t i = table + 1; i <= table + 16 && i < bytes.size(); ++i) codes += bytes[i];
+        if (codes > 256) walk.bad_huffman_table = table;
+        table += 17 + codes;
+      }
+    }
+    at = std::max(segment_end, at + 4);
   }
-  if (frame_size) frame_size->has_data = at + 2 <= bytes.size() && bytes[at + 1] == 0xDA;
-  return frame_size;
+  if (frame_size) frame_size->has_data = scan_after_frame;
+  return walk;
 }
 
 // PNG §5.3: every chunk's length fits in what is left of the file, up to IEND. stb sizes its data
 // buffer from a chunk's claimed length before reading it, so a few bytes claiming 2 GiB would
-// allocate 2 GiB. Returns the byte offset of the first chunk that does not fit.
+// allocate 2 GiB.
 struct ChunkPastEnd {
   std::size_t offset;
   std::string type;
@@ -116,21 +141,53 @@ struct ChunkPastEnd {
   std::size_t remaining;
 };
 
-std::optional<ChunkPastEnd> png_chunk_past_end(std::span<const std::uint8_t> bytes) {
+struct PngWalk {
+  std::optional<ChunkPastEnd> past_end;
+  // An empty IDAT is legal, but stb copies it into a buffer it has not allocated yet (a null
+  // memcpy destination), so such chunks are left out before stb reads the file.
+  bool has_empty_idat = false;
+};
+
+PngWalk walk_png(std::span<const std::uint8_t> bytes) {
+  PngWalk walk;
   std::size_t at = 8;
   while (at < bytes.size()) {
-    if (bytes.size() - at < 8) return ChunkPastEnd{at, "", 0, bytes.size() - at};
+    if (bytes.size() - at < 8) {
+      walk.past_end = ChunkPastEnd{at, "", 0, bytes.size() - at};
+      break;
+    }
     const std::uint32_t length = be32(bytes, at);
     std::string type(reinterpret_cast<const char*>(bytes.data() + at + 4), 4);
     for (char& c : type) {
       if (c < 0x20 || c > 0x7E) c = '.';
     }
     const std::size_t remaining = bytes.size() - at - 8;
-    if (std::uint64_t(length) + 4 > remaining) return ChunkPastEnd{at, type, length, remaining};
+    if (std::uint64_t(length) + 4 > remaining) {
+      walk.past_end = ChunkPastEnd{at, type, length, remaining};
+      break;
+    }
     if (type == "IEND") break;
+    if (type == "IDAT" && length == 0) walk.has_empty_idat = true;
     at += 12 + std::size_t(length);
   }
-  return std::nullopt;
+  return walk;
+}
+
+// The file without its empty IDAT chunks, for a file whose chunks all fit up to IEND (walk_png);
+// IEND and what follows it are kept as they are.
+std::vector<std::uint8_t> png_without_empty_idat(std::span<const std::uint8_t> bytes) {
+  std::vector<std::uint8_t> kept(bytes.begin(), bytes.begin() + 8);
+  std::size_t at = 8;
+  while (at + 8 <= bytes.size() && std::memcmp(bytes.data() + at + 4, "IEND", 4) != 0) {
+    const std::size_t end = at + 12 + std::size_t(be32(bytes, at));
+    if (end > bytes.size()) break;
+    if (end - at != 12 || std::memcmp(bytes.data() + at + 4, "IDAT", 4) != 0) {
+      kept.insert(kept.end(), bytes.begin() + std::ptrdiff_t(at), bytes.begin() + std::ptrdiff_t(end));
+    }
+    at = end;
+  }
+  kept.insert(kept.end(), bytes.begin() + std::ptrdiff_t(at), bytes.end());
+  return kept;
 }
 
 struct StbFree {
@@ -274,9 +331,15 @@ Result<RgbaImage> decode_image(std::span<const std::uint8_t> bytes, const std::s
     return image_error(Errc::LimitExceeded, fmt::format("{} bytes of image are more than stb reads", bytes.size()), name);
   }
   const auto* data = bytes.data();
-  const int length = int(bytes.size());
+  int length = int(bytes.size());
   auto size = png_size(bytes);
-  if (!size) size = jpeg_size(bytes);
+  std::optional<std::size_t> bad_huffman_table;
+  if (!size) {
+    if (auto jpeg = walk_jpeg(bytes)) {
+      size = jpeg->frame_size;
+      bad_huffman_table = jpeg->bad_huffman_table;
+    }
+  }
   const char* format = size ? size->format : "image";
   if (size && (std::uint64_t(size->width) * size->height > ImageLoader::kMaxPixels || size->width > limits.max_texture_side ||
                size->height > limits.max_texture_side)) {
@@ -285,8 +348,10 @@ Result<RgbaImage> decode_image(std::span<const std::uint8_t> bytes, const std::s
                                    size->width, size->height, ImageLoader::kMaxPixels, limits.max_texture_side),
                        name);
   }
+  std::vector<std::uint8_t> png_kept;
   if (size && size->format == std::string_view("PNG")) {
-    if (const auto chunk = png_chunk_past_end(bytes)) {
+    const PngWalk walk = walk_png(bytes);
+    if (const auto& chunk = walk.past_end) {
       Error error = chunk->type.empty()
                         ? image_error(Errc::Truncated, fmt::format("PNG chunk header cut short: {} of 8 bytes", chunk->remaining), name)
                         : image_error(Errc::Truncated,
@@ -296,6 +361,16 @@ Result<RgbaImage> decode_image(std::span<const std::uint8_t> bytes, const std::s
       error.bit_offset = std::uint64_t(chunk->offset) * 8;
       return error;
     }
+    if (walk.has_empty_idat) {
+      png_kept = png_without_empty_idat(bytes);
+      data = png_kept.data();
+      length = int(png_kept.size());
+    }
+  }
+  if (bad_huffman_table) {
+    Error error = image_error(Errc::Invalid, "JPEG Huffman table (DHT) of more than 256 codes", name);
+    error.bit_offset = std::uint64_t(*bad_huffman_table) * 8;
+    return error;
   }
   int width = 0, height = 0, components = 0;
   if (stbi_info_from_memory(data, length, &width, &height, &components) == 0) {

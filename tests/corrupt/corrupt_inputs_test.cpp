@@ -936,6 +936,13 @@ CORRUPT_FILE_TEST(ImageJpegFrameWithoutScan, "image-jpeg-frame-without-scan.jpg"
   EXPECT_TRUE(contains(error.message, "JPEG frame header without a scan (SOS)")) << error.describe();
 }
 
+CORRUPT_FILE_TEST(ImageJpegHuffmanTableOver256Codes, "image-jpeg-huffman-table-over-256-codes.jpg") {
+  const Error error = image_error(this_file());
+  EXPECT_EQ(error.code, Errc::Invalid) << error.describe();
+  EXPECT_EQ(error.bit_offset, 37u * 8) << error.describe();
+  EXPECT_EQ(error.message, "JPEG Huffman table (DHT) of more than 256 codes") << error.describe();
+}
+
 // Face models (binary glTF, visual/face/default_model.hpp), read as read_face_model_glb reads
 // any .glb: the error names the input and what was wrong.
 

@@ -1075,6 +1075,13 @@ def image_files():
     app0 = b"\xff\xe0" + u16(16) + b"JFIF\x00\x01\x01\x00\x00\x01\x00\x01\x00\x00"
     sof0 = b"\xff\xc0" + u16(11) + bytes([8]) + u16(16) + u16(16) + bytes([1, 1, 0x11, 0])
     write("image-jpeg-frame-without-scan.jpg", b"\xff\xd8" + app0 + sof0 + b"\xff\xd9", "SOF0 at byte 20, no SOS")
+    # §B.2.4.2: a DHT table of 16 x 17 = 272 codes, more than the 256 a table holds (stb 2.27 would
+    # write the 257th code length past its array).
+    table = bytes([0x00]) + bytes([17] * 16) + bytes(range(256)) + bytes(16)
+    dht = b"\xff\xc4" + u16(2 + len(table)) + table
+    sos = b"\xff\xda" + u16(8) + bytes([1, 1, 0x00, 0, 63, 0])
+    write("image-jpeg-huffman-table-over-256-codes.jpg", b"\xff\xd8" + app0 + sof0 + dht + sos + b"\x00\xff\xd9",
+          f"DHT table at byte {2 + len(app0) + len(sof0) + 4}")
 
 
 def glb(json_text, binary=b""):

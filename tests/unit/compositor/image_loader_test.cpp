@@ -204,6 +204,18 @@ TEST(DecodeImage, PngKeepsPixelsAndComponents) {
   EXPECT_EQ(rgba->pixels, (std::vector<std::uint8_t>{1, 2, 3, 4, 5, 6, 7, 8}));
 }
 
+TEST(DecodeImage, EmptyIdatChunksAreLegal) {
+  // PNG §11.2.4 allows an IDAT of no data; here one before and one after the real one (stb writes
+  // the signature and IHDR in 33 bytes, then IDAT). The CRC of "IDAT" alone is 0x35AF061E.
+  const std::vector<std::uint8_t> empty_idat = {0, 0, 0, 0, 'I', 'D', 'A', 'T', 0x35, 0xAF, 0x06, 0x1E};
+  auto png = png_bytes(3, 2, 3, kRgb);
+  png.insert(png.end() - 12, empty_idat.begin(), empty_idat.end());
+  png.insert(png.begin() + 33, empty_idat.begin(), empty_idat.end());
+  auto rgb = decode_image(png, "empty-idat.png");
+  ASSERT_TRUE(rgb) << rgb.error().describe();
+  EXPECT_EQ(rgb->pixels, rgba_of(kRgb));
+}
+
 TEST(DecodeImage, Jpeg) {
   // Flat blocks survive JPEG nearly unchanged. (stb's writer makes every JPEG Y'CbCr, so a grey
   // picture comes back with 3 components.)
