@@ -16,13 +16,14 @@ include(GNUInstallDirs)
 include(cmake/M4faceWarnings.cmake)
 include(third_party/Dependencies.cmake)
 
-if(M4FACE_SANITIZE)
+# The fuzz targets run under the sanitizers, so one sanitized build serves both the tests and the
+# fuzzers; every report is fatal, so libFuzzer sees undefined behaviour as a crash.
+if(M4FACE_SANITIZE OR M4FACE_BUILD_FUZZERS)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(M4FACE_BUILD_FUZZERS)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 add_subdirectory(systems)

@@ -41,12 +41,12 @@ test: build
 	ctest --preset release -j $(JOBS)
 
 asan-test: deps
-	cmake --preset asan
-	cmake --build --preset asan -j $(JOBS)
-	ctest --preset asan -j $(JOBS)
+	cmake --preset sanitize
+	cmake --build --preset sanitize -j $(JOBS)
+	ctest --preset sanitize -j $(JOBS)
 
 fuzz: deps
-	cmake --preset fuzz
+	cmake --preset sanitize
 	cmake --build --preset fuzz -j $(JOBS)
 
 clean:

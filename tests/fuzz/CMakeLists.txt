@@ -1,4 +1,5 @@
-# One libFuzzer target per parser entry point (built by the `fuzz` preset, run by .ci/run).
+# One libFuzzer target per parser entry point (the `fuzzers` target of the sanitize build, run by
+# .ci/run).
 foreach(target mp4 od sl bifs fap fba geometry text_scene face_model)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
@@ -14,3 +15,6 @@ add_executable(fuzz_image fuzz_image.cpp)
 target_link_libraries(fuzz_image PRIVATE m4face::compositor)
 target_link_options(fuzz_image PRIVATE -fsanitize=fuzzer)
 m4face_warnings(fuzz_image)
+add_custom_target(fuzzers)
+add_dependencies(fuzzers fuzz_mp4 fuzz_od fuzz_sl fuzz_bifs fuzz_fap fuzz_fba fuzz_geometry fuzz_text_scene fuzz_face_model
+                 fuzz_image)
