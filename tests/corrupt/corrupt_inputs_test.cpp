@@ -943,6 +943,14 @@ CORRUPT_FILE_TEST(ImageJpegHuffmanTableOver256Codes, "image-jpeg-huffman-table-o
   EXPECT_EQ(error.message, "JPEG Huffman table (DHT) of more than 256 codes") << error.describe();
 }
 
+CORRUPT_FILE_TEST(ImageJpegFillBeforeSoiThenHuffmanTableOver256Codes,
+                  "image-jpeg-fill-before-soi-then-huffman-table-over-256-codes.jpg") {
+  const Error error = image_error(this_file());
+  EXPECT_EQ(error.code, Errc::Invalid) << error.describe();
+  EXPECT_EQ(error.bit_offset, 39u * 8) << error.describe();
+  EXPECT_EQ(error.message, "JPEG Huffman table (DHT) of more than 256 codes") << error.describe();
+}
+
 // Face models (binary glTF, visual/face/default_model.hpp), read as read_face_model_glb reads
 // any .glb: the error names the input and what was wrong.
 

@@ -1082,6 +1082,10 @@ def image_files():
     sos = b"\xff\xda" + u16(8) + bytes([1, 1, 0x00, 0, 63, 0])
     write("image-jpeg-huffman-table-over-256-codes.jpg", b"\xff\xd8" + app0 + sof0 + dht + sos + b"\x00\xff\xd9",
           f"DHT table at byte {2 + len(app0) + len(sof0) + 4}")
+    # stb takes SOI after fill bytes, so the same table behind two of them is refused too.
+    write("image-jpeg-fill-before-soi-then-huffman-table-over-256-codes.jpg",
+          b"\xff\xff\xff\xd8" + app0 + sof0 + dht + sos + b"\x00\xff\xd9",
+          f"DHT table at byte {4 + len(app0) + len(sof0) + 4}")
 
 
 def glb(json_text, binary=b""):
