@@ -144,8 +144,8 @@ struct ChunkPastEnd {
 struct PngWalk {
   std::optional<ChunkPastEnd> past_end;
   // An empty IDAT is legal, but stb copies it into a buffer it has not allocated yet (a null
-  // memcpy destination), so such chunks are left out before stb reads the file.
-  bool has_empty_idat = false;
+  // memcpy destination), so such chunks are left out before stb reads the file: their offsets.
+  std::vector<std::size_t> empty_idats;
 };
 
 PngWalk walk_png(std::span<const std::uint8_t> bytes) {
@@ -167,26 +167,22 @@ PngWalk walk_png(std::span<const std::uint8_t> bytes) {
       break;
     }
     if (type == "IEND") break;
-    if (type == "IDAT" && length == 0) walk.has_empty_idat = true;
+    if (type == "IDAT" && length == 0) walk.empty_idats.push_back(at);
     at += 12 + std::size_t(length);
   }
   return walk;
 }
 
-// The file without its empty IDAT chunks, for a file whose chunks all fit up to IEND (walk_png);
-// IEND and what follows it are kept as they are.
-std::vector<std::uint8_t> png_without_empty_idat(std::span<const std::uint8_t> bytes) {
-  std::vector<std::uint8_t> kept(bytes.begin(), bytes.begin() + 8);
-  std::size_t at = 8;
-  while (at + 8 <= bytes.size() && std::memcmp(bytes.data() + at + 4, "IEND", 4) != 0) {
-    const std::size_t end = at + 12 + std::size_t(be32(bytes, at));
-    if (end > bytes.size()) break;
-    if (end - at != 12 || std::memcmp(bytes.data() + at + 4, "IDAT", 4) != 0) {
-      kept.insert(kept.end(), bytes.begin() + std::ptrdiff_t(at), bytes.begin() + std::ptrdiff_t(end));
-    }
-    at = end;
+// The file without the 12-byte chunks at `skipped`, in increasing order.
+std::vector<std::uint8_t> without_chunks(std::span<const std::uint8_t> bytes, const std::vector<std::size_t>& skipped) {
+  std::vector<std::uint8_t> kept;
+  kept.reserve(bytes.size() - 12 * skipped.size());
+  std::size_t from = 0;
+  for (const std::size_t at : skipped) {
+    kept.insert(kept.end(), bytes.begin() + std::ptrdiff_t(from), bytes.begin() + std::ptrdiff_t(at));
+    from = at + 12;
   }
-  kept.insert(kept.end(), bytes.begin() + std::ptrdiff_t(at), bytes.end());
+  kept.insert(kept.end(), bytes.begin() + std::ptrdiff_t(from), bytes.end());
   return kept;
 }
 
@@ -361,8 +357,8 @@ Result<RgbaImage> decode_image(std::span<const std::uint8_t> bytes, const std::s
       error.bit_offset = std::uint64_t(chunk->offset) * 8;
       return error;
     }
-    if (walk.has_empty_idat) {
-      png_kept = png_without_empty_idat(bytes);
+    if (!walk.empty_idats.empty()) {
+      png_kept = without_chunks(bytes, walk.empty_idats);
       data = png_kept.data();
       length = int(png_kept.size());
     }
